@@ -398,29 +398,45 @@ static void add_y_node(const grid_info *gi, int k, double w, double *dense, doub
     }
 }
 
-/* Same for M at node k: M_J = 0 is a known zero (kept as a node weight, dropped later). */
-static void add_m_node(const grid_info *gi, int k, double w, double *dense)
+/* Same for M at node k: M_J = 0 is a known zero (kept as a node weight, dropped later).
+ * Order 2: the reflections of M_xx(0) = 0 and M_x(1) = 0. Order 4 (degree 5, as for y): left
+ * from M_0 .. M_3 with M_xx(0) = 0 (y_t(0) = 0) and M_xxx(0) = b(t) = -A omega cos(omega t)
+ * (y_xt(0) = A omega cos, the forcing's weight into *g); right from M_J .. M_{J-2} with
+ * M_x(1) = 0 and M_xxxx(1) = M_xxxxx(1) = 0 (kappa(1, t) = kappa_x(1, t) = 0 for all t, so
+ * kappa_t = -M_xxxx and kappa_xt = -M_xxxxx vanish there). These use every condition the
+ * solution satisfies at the ends, so the closures reach no further into the grid than the
+ * interior stencil: the Jacobian keeps the interior's bandwidth 2 r. */
+static void add_m_node(const grid_info *gi, int k, double w, double *dense, double *g)
 {
-    int J = gi->J, nc = closure_conditions(gi->order);
+    int J = gi->J;
     if (k >= 0 && k <= J) {
         dense[k] += w;
         return;
     }
-    double xi_s[12], c[12], e[2];
+    double xi_s[12] = { 0 }, c[12] = { 0 }, e[3] = { 0 };
+    if (gi->order == 2) {
+        /* M_{-1} = 2 M_0 - M_1 (M_xx(0) = 0); M_{J+1} = M_{J-1} (M_x(1) = 0) */
+        if (k < 0) {
+            dense[0] += 2.0 * w;
+            dense[1] -= w;
+        } else {
+            dense[J - 1] += w;
+        }
+        return;
+    }
     if (k < 0) {
-        /* Left: samples M_0 .. M_{ns-1}, condition M_xx(0) = 0 (y_t(0) = 0). */
-        int ns = nc - 1, dd[1] = { 2 };
+        int ns = 4, dd[2] = { 2, 3 };
         for (int s = 0; s < ns; s++)
             xi_s[s] = (double)s;
-        ghost_weights((double)k, xi_s, ns, dd, 1, c, e);
+        ghost_weights((double)k, xi_s, ns, dd, 2, c, e);
         for (int s = 0; s < ns; s++)
             dense[s] += w * c[s];
+        *g += w * e[1] * gi->h * gi->h * gi->h; /* f_xixixi = h^3 M_xxx */
     } else {
-        /* Right: samples M_J (= 0) .. M_{J-ns+1}, condition M_x(1) = 0. */
-        int ns = nc - 1, dd[1] = { 1 };
+        int ns = 3, dd[3] = { 1, 4, 5 };
         for (int s = 0; s < ns; s++)
             xi_s[s] = -(double)s;
-        ghost_weights((double)(k - J), xi_s, ns, dd, 1, c, e);
+        ghost_weights((double)(k - J), xi_s, ns, dd, 3, c, e);
         for (int s = 0; s < ns; s++)
             dense[J - s] += w * c[s];
     }
@@ -487,11 +503,12 @@ beam_model *beam_model_new(const beam_params *p, char *err, size_t errlen)
     }
     /* Divergence rows: y_t at node i = 1..J = -D2 M, over M nodes 0..J-1 (M_J = 0). */
     for (int i = 1; i <= J && !bad; i++) {
+        double g = 0.0;
         memset(dense, 0, ((size_t)J + 1) * sizeof *dense);
         for (int o = -r; o <= r; o++)
-            add_m_node(&gi, i + o, -w[o + r] * ih2, dense);
+            add_m_node(&gi, i + o, -w[o + r] * ih2, dense, &g);
         dense[J] = 0.0; /* M_J = 0 */
-        bad = pack_row(dense, 0, J - 1, 0, 0.0, &m->div[i - 1]);
+        bad = pack_row(dense, 0, J - 1, 0, g, &m->div[i - 1]);
     }
     free(dense);
     if (bad) {
@@ -553,6 +570,7 @@ void beam_rhs(const beam_model *m, double t, const double *y, double *ydot, doub
         for (int k = 0; k < m->n; k++)
             fil_law_eval(&m->p.law, M[k], &M[k], &dM[k]);
     }
+    double b = -m->p.amplitude * m->omega * cos(m->omega * t); /* M_xxx(0, t) */
     for (int i = 0; i < m->n; i++)
-        ydot[i] = row_apply(&m->div[i], M);
+        ydot[i] = row_apply(&m->div[i], M) + m->div[i].g * b;
 }

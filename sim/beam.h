@@ -11,9 +11,12 @@
  * difference; the points it needs beyond the ends are ghost values from the polynomial through
  * the nearest grid values and the boundary conditions: y(0) = 0, y_x(0) = A sin for y at x = 0;
  * y_xx(1) = y_xxx(1) = 0 for y at x = 1; M(1) = 0, M_x(1) = 0 (the shear-free end: M_x = m'
- * kappa_x with m'(0) > 0) for M at x = 1; M_xx(0) = 0 (y_t(0) = 0) for M at x = 0. For order 2
- * these are the classical reflections y_{-1} = y_1 - 2 h A sin t and M_{J+1} = M_{J-1}. The
- * Jacobian d(y_t)/dy = -W diag(m'(kappa)) V is banded (pentadiagonal for order 2).
+ * kappa_x with m'(0) > 0) and, for order 4, M_xxxx(1) = M_xxxxx(1) = 0 (kappa and kappa_x vanish
+ * at x = 1 at all times) for M at x = 1; M_xx(0) = 0 (y_t(0) = 0) and, for order 4, M_xxx(0) =
+ * -A omega cos(omega t) (y_xt(0)) for M at x = 0. For order 2 these are the classical
+ * reflections y_{-1} = y_1 - 2 h A sin t, M_{-1} = 2 M_0 - M_1 and M_{J+1} = M_{J-1}. The
+ * Jacobian d(y_t)/dy = -W diag(m'(kappa)) V is banded with the interior's bandwidth 2 r
+ * (pentadiagonal for order 2, 4 + 4 for order 4): the closures reach no further.
  *
  * Observers: the last period (every period with until_periodic) is stepped one CVODE step at
  * a time: its mean is the Gauss quadrature of the dense output and the extremes of y(x_i, .)

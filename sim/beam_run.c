@@ -146,7 +146,7 @@ static int cv_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *use
     (void)t2;
     (void)t3;
     beam_data *d = user;
-    SUNMatZero(J);
+    /* CVODE zeroes J before calling (cvLsSetup) */
     beam_jacobian(d->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(t1), d->work, band_add, J);
     return 0;
 }
