@@ -166,14 +166,47 @@ static void wp_beam(suite *s)
                             : s->mode == MODE_FULL  ? (bench_beam_config){ 4, 481, 1e-10, 3 }
                                                     : (bench_beam_config){ 4, 321, 1e-10, 3 };
     int periods = (int)by_mode(s, 1, 2, 5, 20);
-    static const double ratios[] = { 1, 5, 10 };
-    size_t nr = s->mode >= MODE_DEFAULT ? 3 : 1;
+    /* the secant law (the paper's) at the four ratios, then the tangent law at 10 */
+    static const struct {
+        int law;
+        double ratio;
+    } cases[] = { { FIL_LAW_TANH_SECANT, 1 },
+                  { FIL_LAW_TANH_SECANT, 2 },
+                  { FIL_LAW_TANH_SECANT, 5 },
+                  { FIL_LAW_TANH_SECANT, 10 },
+                  { FIL_LAW_TANH_TANGENT, 10 } };
+    size_t nr = s->mode >= MODE_DEFAULT ? sizeof cases / sizeof cases[0] : 1;
     for (size_t k = 0; k < nr; k++) {
         char label[48];
-        snprintf(label, sizeof label, "beam E_L/E_R=%g", ratios[k]);
-        if (bench_beam_wp(&s->t, s->out, label, ratios[k], cf, ncf, &ref, periods, s->repeats))
+        if (cases[k].law == FIL_LAW_TANH_SECANT)
+            snprintf(label, sizeof label, "beam E_L/E_R=%g", cases[k].ratio);
+        else
+            snprintf(label, sizeof label, "beam tangent E_L/E_R=%g", cases[k].ratio);
+        if (bench_beam_wp(&s->t, s->out, label, cases[k].law, cases[k].ratio, cf, ncf, &ref,
+                          periods, s->repeats))
             fprintf(stderr, "cilium bench: %s: reference failed\n", label);
     }
+}
+
+/* The issue's target: l (and the tip amplitude) to 1e-6 relative at E_L/E_R = 10 over 20
+ * periods from rest, for both tanh laws, as whole runs. */
+static void target_beam(suite *s)
+{
+    static const bench_beam_config cf_tangent[] = {
+        { 4, 81, 1e-7, 3 }, { 4, 101, 1e-7, 3 }, { 4, 121, 3e-8, 3 }, { 4, 161, 1e-8, 3 }
+    };
+    static const bench_beam_config cf_secant[] = {
+        { 4, 81, 1e-7, 3 }, { 4, 161, 1e-8, 3 }, { 4, 241, 1e-8, 3 }, { 4, 321, 1e-8, 3 }
+    };
+    /* quick: a short ladder against a coarser reference (the statement is then weaker) */
+    size_t nt = by_mode(s, 0, 2, 4, 4), ns = by_mode(s, 0, 1, 4, 4);
+    bench_beam_config ref = { 4, by_mode(s, 41, 321, 641, 961), 1e-10, 3 };
+    int periods = 20;
+    if (bench_beam_target(&s->t, s->out, "beam tangent 10, 20 periods", FIL_LAW_TANH_TANGENT, 10.0,
+                          cf_tangent, nt, &ref, periods, s->repeats, 1e-6) ||
+        bench_beam_target(&s->t, s->out, "beam secant 10, 20 periods", FIL_LAW_TANH_SECANT, 10.0,
+                          cf_secant, ns, &ref, periods, s->repeats, 1e-6))
+        fprintf(stderr, "cilium bench: beam target: reference failed\n");
 }
 
 /* ---- the cost of each skip ---- */
@@ -311,8 +344,10 @@ static void skip_beam(suite *s)
     long steps, rhs;
     int n = 0, ok = 1;
     for (; n < s->repeats && n < BENCH_MAX_REPEATS; n++) {
-        ok &= !bench_beam_run(1.0, &c, periods, 1, va, &on[n], &cpu, &steps, &rhs);
-        ok &= !bench_beam_run(1.0, &c, periods, 0, vb, &off[n], &cpu, &steps, &rhs);
+        ok &= !bench_beam_run(FIL_LAW_TANH_SECANT, 1.0, &c, periods, 1, va, &on[n], &cpu, &steps,
+                              &rhs);
+        ok &= !bench_beam_run(FIL_LAW_TANH_SECANT, 1.0, &c, periods, 0, vb, &off[n], &cpu, &steps,
+                              &rhs);
     }
     char scene[48];
     snprintf(scene, sizeof scene, "beam E_L=E_R grid %zu", c.grid);
@@ -482,6 +517,12 @@ int bench_suite(int argc, char **argv, bench_set set)
         fprintf(s.out, "\none right-hand side (fil_solve) as N grows (expected linear)\n");
         bench_print_header(s.out, "rhs");
         bench_links_rhs_cost(&s.t, s.out, by_mode(&s, 100, 10000, 100000, 1000000));
+    }
+    if (set != BENCH_SET_LINKS && s.mode >= MODE_QUICK) {
+        fprintf(s.out, "\nbeam target: l to 1e-6 at E_L/E_R = 10 over 20 periods from rest, whole "
+                       "runs on one core (error: max relative of l and tip; error l: l alone)\n");
+        bench_print_header(s.out, "target");
+        target_beam(&s);
     }
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");

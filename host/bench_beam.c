@@ -10,12 +10,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-int bench_beam_run(double ratio, const bench_beam_config *c, int periods, int skip_linear,
+static const char *law_name(int law)
+{
+    return law == FIL_LAW_TANH_TANGENT ? "tangent" : "secant";
+}
+
+int bench_beam_run(int law, double ratio, const bench_beam_config *c, int periods, int skip_linear,
                    double out[2], double *wall, double *cpu, long *steps, long *rhs)
 {
     beam_params p;
     beam_params_default(&p);
-    p.law.kind = FIL_LAW_TANH_SECANT;
+    p.law.kind = (fil_law_kind)law;
     p.law.E_R = 1e-4;
     p.law.E_L = ratio * 1e-4;
     p.law.eps = 0.1;
@@ -31,8 +36,8 @@ int bench_beam_run(double ratio, const bench_beam_config *c, int periods, int sk
     beam_result r;
     double w0 = bench_wall_now(), c0 = bench_cpu_now();
     if (beam_run(&p, NULL, &r, err, sizeof err)) {
-        fprintf(stderr, "cilium bench: beam E_L/E_R %g order %d grid %zu rtol %g: %s\n", ratio,
-                c->order, c->grid, c->rtol, err);
+        fprintf(stderr, "cilium bench: beam %s E_L/E_R %g order %d grid %zu rtol %g: %s\n",
+                law_name(law), ratio, c->order, c->grid, c->rtol, err);
         return -1;
     }
     *wall = bench_wall_now() - w0;
@@ -45,38 +50,62 @@ int bench_beam_run(double ratio, const bench_beam_config *c, int periods, int sk
     return 0;
 }
 
-int bench_beam_wp(bench_table *t, FILE *out, const char *model, double ratio,
-                  const bench_beam_config *cf, size_t ncf, const bench_beam_config *ref,
-                  int periods, int repeats)
+/* The reference of (law, ratio, periods, ref), from the cache or computed once. */
+static int beam_reference(int law, double ratio, int periods, const bench_beam_config *ref,
+                          double rv[2])
 {
     char key[256];
     snprintf(key, sizeof key,
-             "beam secant ER=1e-4 ratio=%.17g eps=0.1 A=0.1 periods=%d order=%d grid=%zu "
+             "beam %s ER=1e-4 ratio=%.17g eps=0.1 A=0.1 periods=%d order=%d grid=%zu "
              "rtol=%.3g jac=%d",
-             ratio, periods, ref->order, ref->grid, ref->rtol, ref->jac);
-    double rv[2], wall, cpu;
+             law_name(law), ratio, periods, ref->order, ref->grid, ref->rtol, ref->jac);
+    double wall, cpu;
     long steps, rhs;
     if (bench_cache_get(key, rv, 2)) {
-        if (bench_beam_run(ratio, ref, periods, 1, rv, &wall, &cpu, &steps, &rhs))
+        if (bench_beam_run(law, ratio, ref, periods, 1, rv, &wall, &cpu, &steps, &rhs))
             return -1;
         bench_cache_put(key, rv, 2);
     }
-    for (size_t i = 0; i < ncf; i++) {
-        double walls[BENCH_MAX_REPEATS], cpus[BENCH_MAX_REPEATS], v[2] = { NAN, NAN };
-        int rc = 0, n = 0;
-        for (; n < repeats && n < BENCH_MAX_REPEATS; n++) {
-            rc |= bench_beam_run(ratio, &cf[i], periods, 1, v, &walls[n], &cpus[n], &steps, &rhs);
-            if (rc || walls[n] > 2.0) {
-                n++;
-                break;
-            }
+    return 0;
+}
+
+/* Median wall and CPU seconds of up to `repeats` runs of one configuration (fewer when a run
+ * takes over 2 s), its answer and work. */
+static int beam_timed(int law, double ratio, const bench_beam_config *c, int periods, int repeats,
+                      double v[2], double *wall, double *cpu, long *steps, long *rhs)
+{
+    double walls[BENCH_MAX_REPEATS], cpus[BENCH_MAX_REPEATS];
+    int rc = 0, n = 0;
+    v[0] = v[1] = NAN;
+    for (; n < repeats && n < BENCH_MAX_REPEATS; n++) {
+        rc |= bench_beam_run(law, ratio, c, periods, 1, v, &walls[n], &cpus[n], steps, rhs);
+        if (rc || walls[n] > 2.0) {
+            n++;
+            break;
         }
+    }
+    *wall = bench_median(walls, (size_t)n);
+    *cpu = bench_median(cpus, (size_t)n);
+    return rc;
+}
+
+int bench_beam_wp(bench_table *t, FILE *out, const char *model, int law, double ratio,
+                  const bench_beam_config *cf, size_t ncf, const bench_beam_config *ref,
+                  int periods, int repeats)
+{
+    double rv[2];
+    if (beam_reference(law, ratio, periods, ref, rv))
+        return -1;
+    for (size_t i = 0; i < ncf; i++) {
+        double v[2], wall, cpu;
+        long steps = 0, rhs = 0;
+        int rc = beam_timed(law, ratio, &cf[i], periods, repeats, v, &wall, &cpu, &steps, &rhs);
         char method[32];
         snprintf(method, sizeof method, "order%d%s", cf[i].order, cf[i].jac ? "" : "-jac0");
         bench_row r = bench_row_make("wp", model, method, cf[i].rtol);
         r.err = fmax(fabs(v[0] / rv[0] - 1.0), fabs(v[1] / rv[1] - 1.0));
-        r.time = 1e3 * bench_median(walls, (size_t)n) / periods;
-        r.cpu = 1e3 * bench_median(cpus, (size_t)n) / periods;
+        r.time = 1e3 * wall / periods;
+        r.cpu = 1e3 * cpu / periods;
         r.steps = (double)steps / periods;
         r.rhs = (double)rhs / periods;
         snprintf(r.note, sizeof r.note, "grid %zu", cf[i].grid);
@@ -84,6 +113,50 @@ int bench_beam_wp(bench_table *t, FILE *out, const char *model, double ratio,
         bench_table_add(t, &r);
         bench_print_row(out, &r);
     }
+    return 0;
+}
+
+int bench_beam_target(bench_table *t, FILE *out, const char *model, int law, double ratio,
+                      const bench_beam_config *cf, size_t ncf, const bench_beam_config *ref,
+                      int periods, int repeats, double goal)
+{
+    double rv[2];
+    if (beam_reference(law, ratio, periods, ref, rv))
+        return -1;
+    long best = -1;
+    double best_cpu = INFINITY, best_err = NAN;
+    for (size_t i = 0; i < ncf; i++) {
+        double v[2], wall, cpu;
+        long steps = 0, rhs = 0;
+        int rc = beam_timed(law, ratio, &cf[i], periods, repeats, v, &wall, &cpu, &steps, &rhs);
+        char method[32];
+        snprintf(method, sizeof method, "order%d", cf[i].order);
+        bench_row r = bench_row_make("target", model, method, cf[i].rtol);
+        r.ratio = fabs(v[0] / rv[0] - 1.0);
+        r.err = fmax(r.ratio, fabs(v[1] / rv[1] - 1.0));
+        r.time = wall;
+        r.cpu = cpu;
+        r.steps = (double)steps;
+        r.rhs = (double)rhs;
+        snprintf(r.note, sizeof r.note, "grid %zu", cf[i].grid);
+        r.ok = rc == 0;
+        bench_table_add(t, &r);
+        bench_print_row(out, &r);
+        if (r.ok && r.err <= goal && cpu < best_cpu) {
+            best = (long)i;
+            best_cpu = cpu;
+            best_err = r.err;
+        }
+    }
+    if (best >= 0)
+        fprintf(out,
+                "  %s: error <= %.0e (l and tip) over %d periods first at order %d, grid %zu, "
+                "rtol %.0e: %.3f s CPU (error %.2e)\n",
+                model, goal, periods, cf[best].order, cf[best].grid, cf[best].rtol, best_cpu,
+                best_err);
+    else
+        fprintf(out, "  %s: no configuration here reaches %.0e (l and tip) over %d periods\n",
+                model, goal, periods);
     return 0;
 }
 

@@ -213,6 +213,9 @@ void bench_print_header(FILE *f, const char *section)
                 "error", "ms/period", "cpu ms/p", "steps/p", "rhs/p", "events", "note");
     else if (!strcmp(section, "rhs"))
         fprintf(f, "%-22s %-14s %9s %12s %10s\n", "model", "method", "N", "us/rhs", "ns/link");
+    else if (!strcmp(section, "target"))
+        fprintf(f, "%-26s %-8s %7s %10s %10s %9s %9s %9s %s\n", "model", "method", "rtol", "error",
+                "error l", "wall s", "cpu s", "steps", "note");
     else
         fprintf(f, "%-22s %-16s %12s %10s %10s %8s\n", "scene", "skip", "answer diff", "ms on",
                 "ms off", "off/on");
@@ -230,6 +233,10 @@ void bench_print_row(FILE *f, const bench_row *r)
     } else if (!strcmp(r->section, "rhs"))
         fprintf(f, "%-22s %-14s %9.0f %12.3f %10.2f\n", r->model, r->method, r->param, r->time,
                 r->ratio);
+    else if (!strcmp(r->section, "target"))
+        fprintf(f, "%-26s %-8s %7.0e %10.2e %10.2e %9.3f %9.3f %9.0f %s%s\n", r->model, r->method,
+                r->param, r->err, r->ratio, r->time, r->cpu, r->steps, r->note,
+                r->ok ? "" : " FAILED");
     else
         fprintf(f, "%-22s %-16s %12.2e %10.3f %10.3f %8.2f%s\n", r->model, r->method, r->err,
                 r->time, r->cpu, r->ratio, r->ok ? "" : " FAILED");

@@ -41,7 +41,8 @@ void bench_cache_counts(long *hits, long *misses);
 
 /* ---- result table ---- */
 typedef struct {
-    char section[8]; /* "wp", "rhs", "skip" */
+    char section[8]; /* "wp", "rhs", "skip", "target" (whole runs: time and cpu in s, steps
+                        in all, ratio the error of l alone) */
     char model[48];  /* e.g. "rig", "N=40 secant 10", "beam 5" */
     char method[32]; /* e.g. "events", "dense", "order4 g81", "observers" */
     double param;    /* wp: tolerance; rhs: N; skip: 0 */

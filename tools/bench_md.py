@@ -43,7 +43,8 @@ def main():
     L.append("Error: N-link models, max |joint angle - reference| (rad) at the end of the run, "
              "the reference at rtol 1e-12 (dense solver below 32 joints, elastic above; the "
              "rig's from the event-driven model, so the penalty's error includes its modelling "
-             "error); beam (tanh-secant, E_R = 1e-4, eps = 0.1, A = 0.1), the larger relative "
+             "error); beam (tanh-secant unless named tangent, E_R = 1e-4, eps = 0.1, A = 0.1), "
+             "the larger relative "
              "error of the decay length l (L2 fit) and of the tip amplitude against order 4 on "
              f"{beamref}. Time: wall ms per simulated period. Steps and rhs (right-hand sides, "
              "incl. CVODE's difference quotients) per period. References are computed once and "
@@ -65,6 +66,28 @@ def main():
                      f"{fmt(r['time'], '.3g')} | {fmt(r['steps'], '.0f')} | "
                      f"{fmt(r['rhs'], '.0f')} | {fmt(r['events'], '.0f')} | "
                      f"{r.get('note', '')}{'' if r['ok'] else ' FAILED'} |")
+    if any(r["section"] == "target" for r in rows):
+        L.append("")
+        L.append("## Beam: the decay length to 1e-6")
+        L.append("")
+        L.append("The issue's target: l (and here also the tip amplitude) to a relative error of "
+                 "1e-6 at E_L/E_R = 10 over 20 periods from rest, on one core. Whole runs, order "
+                 "4, against order 4 on "
+                 f"{ {'quick': 321, 'default': 641, 'full': 961}.get(b.get('mode'), '?') } "
+                 "points at rtol 1e-10 (same 20 periods). "
+                 "error: the larger relative error of l and the tip amplitude; error l: l alone.")
+        L.append("")
+        L.append("| law | grid | rtol | error | error l | wall s | CPU s | steps |")
+        L.append("|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            if r["section"] != "target":
+                continue
+            law = r["model"].split(" ")[1]
+            L.append(f"| {law} | {r.get('note', '').replace('grid ', '')} | "
+                     f"{fmt(r['param'], '.0e')} | {fmt(r['err'], '.2e')} | "
+                     f"{fmt(r['ratio'], '.2e')} | {fmt(r['time'], '.3f')} | "
+                     f"{fmt(r['cpu'], '.3f')} | {fmt(r['steps'], '.0f')}"
+                     f"{'' if r['ok'] else ' FAILED'} |")
     L.append("")
     L.append("## One right-hand side as N grows")
     L.append("")
