@@ -548,6 +548,26 @@ cJSON *scene_parse(const char *name, const char *text, const char *const *overri
         cJSON_Delete(file);
         return NULL;
     }
+    /* The overrides go into the file's tree before the defaults fill what is missing, so a
+     * --set that replaces a whole object (filament.stiffness={...}) keeps the defaults of the
+     * keys it leaves out (eps), as the same object in the file would. */
+    for (size_t i = 0; i < n_overrides; i++) {
+        const char *eq = strchr(overrides[i], '=');
+        char key[256];
+        if (!eq || eq == overrides[i] || (size_t)(eq - overrides[i]) >= sizeof key) {
+            fail(&v, overrides[i], "--set wants key.path=value");
+            cJSON_Delete(file);
+            return NULL;
+        }
+        memcpy(key, overrides[i], (size_t)(eq - overrides[i]));
+        key[eq - overrides[i]] = 0;
+        cJSON *val = parse_value(eq + 1);
+        if (!val || set_path(file, key, val)) {
+            fail(&v, key, "cannot set (value \"%s\")", eq + 1);
+            cJSON_Delete(file);
+            return NULL;
+        }
+    }
     cJSON *tree = cJSON_Parse(scene_defaults);
     cJSON *beam =
         wants_beam(file, overrides, n_overrides) ? cJSON_Parse(scene_beam_defaults) : NULL;
@@ -560,23 +580,6 @@ cJSON *scene_parse(const char *name, const char *text, const char *const *overri
         return NULL;
     }
     cJSON_Delete(file);
-    for (size_t i = 0; i < n_overrides; i++) {
-        const char *eq = strchr(overrides[i], '=');
-        char key[256];
-        if (!eq || eq == overrides[i] || (size_t)(eq - overrides[i]) >= sizeof key) {
-            fail(&v, overrides[i], "--set wants key.path=value");
-            cJSON_Delete(tree);
-            return NULL;
-        }
-        memcpy(key, overrides[i], (size_t)(eq - overrides[i]));
-        key[eq - overrides[i]] = 0;
-        cJSON *val = parse_value(eq + 1);
-        if (!val || set_path(tree, key, val)) {
-            fail(&v, key, "cannot set (value \"%s\")", eq + 1);
-            cJSON_Delete(tree);
-            return NULL;
-        }
-    }
     scene_info info;
     if (scene_validate(name, tree, &info, err, errlen)) {
         cJSON_Delete(tree);

@@ -2,7 +2,8 @@
  * solver", beam_params_default), not the links scene's: through scene_parse, a scene
  * {"model": "beam"} must give the same beam_params as beam_params_default (A = 0.1, E = 1e-4,
  * 20 periods, periodic_tol 1e-8, outputs tip/envelope/decay_length); also with the model set
- * by --set; and a links scene keeps the links defaults. */
+ * by --set; and a links scene keeps the links defaults. A --set that replaces a whole object
+ * keeps the defaults of the keys it leaves out (eps = 0.1 of the tanh laws), as the file would. */
 #include "beam.h"
 #include "scene.h"
 #include "test.h"
@@ -59,6 +60,25 @@ int main(void)
         CHECK_NEAR(m.periods, 10.0, 0.0);
         sim_model_free(&m);
     }
+    cJSON_Delete(t);
+    /* --set filament.stiffness={...} without eps: eps is the default 0.1, on both models */
+    const char *stiff[] = { "filament.stiffness={\"law\":\"tanh-secant\",\"E_L\":1e-3,"
+                            "\"E_R\":1e-4}" };
+    t = scene_parse("l.json", "{\"filament\":{\"stiffness\":{\"law\":\"uniform\",\"E\":1}}}", stiff,
+                    1, err, sizeof err);
+    CHECK(t != NULL);
+    if (t) {
+        CHECK(scene_build(t, &m, &info) == 0);
+        CHECK_NEAR(m.fil.law.eps, 0.1, 0.0);
+        CHECK_NEAR(m.fil.law.E_L, 1e-3, 0.0);
+        sim_model_free(&m);
+    }
+    cJSON_Delete(t);
+    t = scene_parse("b.json", "{\"model\":\"beam\"}", stiff, 1, err, sizeof err);
+    beam_params_default(&p);
+    CHECK(t && beam_params_from_json(t, &p, err, sizeof err) == 0);
+    CHECK_EQ((int)p.law.kind, (int)FIL_LAW_TANH_SECANT);
+    CHECK_NEAR(p.law.eps, 0.1, 0.0);
     cJSON_Delete(t);
     return test_summary();
 }
