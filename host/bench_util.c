@@ -2,6 +2,8 @@
  * benchmarks (see bench_util.h). */
 #include "bench_util.h"
 
+#include "plot.h"
+
 #include <cjson/cJSON.h>
 #include <plplot/plplot.h>
 
@@ -437,13 +439,7 @@ static int plot_model(const bench_table *t, const char *model, const char *path)
     }
     if (nm == 0)
         return 0;
-    plsdev("pngcairo");
-    plsfnam(path);
-    plspage(0, 0, 800, 600, 0, 0);
-    plscolbg(255, 255, 255);
-    plscol0(15, 0, 0, 0); /* axes and labels black on the white page */
-    plinit();
-    plcol0(15);
+    plot_open(path, 800, 600);
     double px = fmax(0.1, 0.05 * (xhi - xlo)), py = fmax(0.2, 0.05 * (yhi - ylo));
     plenv(xlo - px, xhi + px, ylo - py, yhi + py, 0, 30); /* 30: log x and log y axes */
     char title[96];

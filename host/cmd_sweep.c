@@ -5,6 +5,7 @@
 #include "cmd_sweep.h"
 
 #include "cmd_sim.h"
+#include "plot.h"
 #include "scene.h"
 
 #include <cjson/cJSON.h>
@@ -644,13 +645,7 @@ static const char *axis_label(const axis *a)
 
 static void plot_start(const char *path)
 {
-    plsdev("pngcairo");
-    plsfnam(path);
-    plspage(0, 0, 800, 600, 0, 0);
-    plscolbg(255, 255, 255);
-    plinit();
-    plscol0(15, 0, 0, 0);
-    plcol0(15);
+    plot_open(path, 800, 600);
 }
 
 /* Cell edges of a grid axis in plot coordinates (log10 when log): midpoints, ends mirrored. */
@@ -748,17 +743,7 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
             off += snprintf(title + off, sizeof title - (size_t)off, ", %s = %s",
                             axis_label(&o->axes[k]), o->axes[k].text[c0[k]]);
         pllab(axis_label(ax), axis_label(ay), title);
-        if (hi > lo) {
-            PLFLT cw, ch;
-            PLINT lopt = PL_COLORBAR_LABEL_BOTTOM, nv = 2;
-            const char *labels[] = { col->name }, *aopts[] = { "bcvtm" };
-            PLFLT vals[2] = { lo, hi }, *rows[1] = { vals };
-            PLFLT ticks = 0;
-            PLINT sub = 0;
-            plcolorbar(&cw, &ch, PL_COLORBAR_GRADIENT, PL_POSITION_RIGHT, 0.04, 0.0, 0.04, 0.76, 0,
-                       1, 1, 0.0, 0.0, 0, 0.0, 1, &lopt, labels, 1, aopts, &ticks, &sub, &nv,
-                       (PLFLT_MATRIX)rows);
-        }
+        plot_colorbar(lo, hi, col->name);
         plend();
     }
     free(ex);

@@ -201,12 +201,7 @@ static void plot_start(const char *dir, const char *name)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    plsdev("pngcairo");
-    plsfnam(path);
-    plspage(0, 0, 1000, 650, 0, 0);
-    plscolbg(255, 255, 255);
-    plinit();
-    plscol0(15, 0, 0, 0);
+    plot_open(path, 1000, 650);
     plscol0(1, 200, 30, 30);
     plscol0(9, 30, 60, 200);
     plcol0(15);
@@ -445,19 +440,20 @@ static int kymographs(const drive_out *o, char *err, size_t errlen)
     if (!(kmax > kmin))
         kmax = kmin + 1e-12;
     plot_start(o->dir, "kymographs.png");
-    plssub(2, 1);
+    pladv(0);
     char title[120];
     for (int w = 0; w < 2; w++) {
-        pladv(0);
-        plvpor(0.12, 0.95, 0.12, 0.88);
+        /* two panels side by side on one page (plcolorbar misplaces itself in subpages) */
+        plvpor(w ? 0.56 : 0.10, w ? 0.86 : 0.40, 0.12, 0.88);
         plwind(t0, t1, 0.0, 1.0);
         plcol0(15);
         plbox("bcnst", 0, 0, "bcnst", 0, 0);
-        snprintf(title, sizeof title, "kappa(s,t), %s base (%.3g..%.3g)",
-                 w ? "commanded" : "measured", kmin, kmax);
+        snprintf(title, sizeof title, "kappa(s,t), %s base", w ? "commanded" : "measured");
         pllab("t", "s / L", title);
         plimage((PLFLT_MATRIX)(w ? rc : rm), n, (PLINT)nj, t0, t1, s0, s1, kmin, kmax, t0, t1, s0,
                 s1);
+        if (w)
+            plot_colorbar(kmin, kmax, "1/m"); /* one scale for both panels */
     }
     plend();
     free(rm);

@@ -66,17 +66,39 @@ static size_t ring(const plot_series *p, int j)
     return (size_t)((p->head - p->count + j + 2 * p->cap) % p->cap);
 }
 
-static void start(const char *dir, const char *name)
+void plot_open(const char *path, int width, int height)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
     plsdev("pngcairo");
     plsfnam(path);
-    plspage(0, 0, 900, 700, 0, 0);
+    plspage(0, 0, width, height, 0, 0);
     plscolbg(255, 255, 255);
     plinit();
     plscol0(15, 0, 0, 0); /* colour 15 black, for axes and labels on the white background */
     plcol0(15);
+}
+
+void plot_colorbar(double lo, double hi, const char *label)
+{
+    if (!(hi > lo))
+        return;
+    PLFLT cw, ch;
+    PLINT lopt = PL_COLORBAR_LABEL_BOTTOM, nv = 2;
+    const char *labels[] = { label }, *aopts[] = { "bcvtm" };
+    PLFLT vals[2] = { lo, hi }, *rows[1] = { vals };
+    PLFLT ticks = 0;
+    PLINT sub = 0;
+    plcol0(15);
+    plcolorbar(&cw, &ch, PL_COLORBAR_GRADIENT,
+               PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.04, 0.0, 0.04,
+               0.76, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, &lopt, labels, 1, aopts, &ticks, &sub, &nv,
+               (PLFLT_MATRIX)rows);
+}
+
+static void start(const char *dir, const char *name)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    plot_open(path, 900, 700);
 }
 
 int plot_series_write(const plot_series *p, const sim_model *m, const char *dir, char *err,
@@ -127,10 +149,14 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
         L += m->h[k];
     double t0 = p->t[ring(p, 0)], t1 = p->t[ring(p, p->count - 1)];
     start(dir, "kymograph.png");
-    plenv(t0, t1, 0.0, 1.0, 0, 0);
-    pllab("t", "s / L", "curvature kappa(s, t), last period (colour: -max..max)");
+    pladv(0);
+    plvpor(0.1, 0.82, 0.1, 0.9);
+    plwind(t0, t1, 0.0, 1.0);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    pllab("t", "s / L", "curvature kappa(s, t), last period");
     plimage((PLFLT_MATRIX)rows, p->count, (PLINT)nj, t0, t1, m->h[0] / L, 1.0 - m->h[N - 1] / L,
             -kmax, kmax, t0, t1, m->h[0] / L, 1.0 - m->h[N - 1] / L);
+    plot_colorbar(-kmax, kmax, "kappa");
     plend();
     free(rows);
     return 0;

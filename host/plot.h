@@ -1,6 +1,7 @@
-/* plot.h: PLplot helpers for `cilium sim` outputs (PNG through the cairo driver pngcairo):
- * the waveform overlay (filament shapes over the last period) and the curvature kymograph
- * kappa(s, t) over the last period.
+/* plot.h: PLplot helpers for the host's PNGs (cairo driver pngcairo): opening a page and a
+ * colour bar, shared by every report, and `cilium sim`'s outputs: the waveform overlay
+ * (filament shapes over the last period) and the curvature kymograph kappa(s, t) over the last
+ * period.
  *
  * Contract: plot_series keeps the most recent samples_per_period samples (a ring) of joint
  * positions and curvatures; owned by the caller (plot_series_new/_free). PLplot is not
@@ -11,6 +12,14 @@
 #include "sim.h"
 
 #include <stddef.h>
+
+/* Start a PNG page at path, width x height pixels: white background, colour 15 black (axes
+ * and labels) and selected. End it with plend(). */
+void plot_open(const char *path, int width, int height);
+
+/* A colour bar of the current cmap1 from lo to hi, labelled, at the right of the page (keep
+ * the plot's viewport right edge at or below 0.84). */
+void plot_colorbar(double lo, double hi, const char *label);
 
 typedef struct plot_series plot_series;
 
