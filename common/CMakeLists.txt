@@ -1,5 +1,8 @@
 # common/: freestanding C11 shared by the host and the firmware. Every .c here is part
 # of the library; no I/O, no malloc, no globals (DESIGN.md section 2).
 cilium_folder_library(cilium_common ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(cilium_common PRIVATE ${CILIUM_WARNINGS_COMMON} -ffreestanding)
+# -ffreestanding keeps the hosted library out of common/; -fbuiltin (which -ffreestanding turns
+# off) lets the host compiler still treat the math functions as builtins, so sin and cos of
+# one angle become one sincos (the N-link recursion's largest cost after the recursion itself).
+target_compile_options(cilium_common PRIVATE ${CILIUM_WARNINGS_COMMON} -ffreestanding -fbuiltin)
 target_link_libraries(cilium_common PUBLIC m)

@@ -188,6 +188,70 @@ static void wp_beam(suite *s)
     }
 }
 
+/* One "target" row of the N-link model m: `repeats` whole runs of `periods` periods at rtol
+ * (median wall and CPU seconds; best in *best), error = max |joint angle - ref|. */
+static void target_links_row(suite *s, sim_model *m, const char *model, const char *method,
+                             double periods, double rtol, int repeats, const double *ref,
+                             const char *note, double *best)
+{
+    size_t nj = m->fil.n_links - 1;
+    double *a = malloc(nj * sizeof *a), walls[BENCH_MAX_REPEATS], cpus[BENCH_MAX_REPEATS];
+    sim_stats st = { 0 };
+    int rc = a ? 0 : -1, n = 0;
+    for (; !rc && n < repeats && n < BENCH_MAX_REPEATS; n++)
+        rc = bench_links_run(m, rtol, periods, a, &walls[n], &cpus[n], &st);
+    bench_row r = bench_row_make("target", model, method, rtol);
+    r.ok = rc == 0 && n > 0;
+    if (r.ok) {
+        r.err = 0.0;
+        for (size_t j = 0; j < nj; j++)
+            r.err = fmax(r.err, fabs(a[j] - ref[j]));
+        r.time = bench_median(walls, (size_t)n);
+        r.cpu = bench_median(cpus, (size_t)n);
+        r.steps = (double)st.steps;
+        *best = walls[0];
+        for (int k = 1; k < n; k++)
+            *best = fmin(*best, walls[k]);
+    }
+    snprintf(r.note, sizeof r.note, "%s", note);
+    bench_table_add(&s->t, &r);
+    bench_print_row(s->out, &r);
+    free(a);
+}
+
+/* The N-link issue's targets: N = 20, Sp = 10 (uniform E = 1e-4), ten periods at rtol 1e-8
+ * under 20 ms on one core; the rig, one period with events at rtol 1e-8, under 1 ms. */
+static void target_links(suite *s)
+{
+    sim_model m;
+    double ref[64], best;
+    int reps = s->mode == MODE_FULL ? 20 : 10;
+    if (bench_links_paper_model(&m, 20, 0, 1e-4, 1) == 0) {
+        if (bench_links_reference(&m, 10, ref) == 0) {
+            static const struct {
+                sim_linsol ls;
+                const char *name;
+            } ls[] = { { SIM_LINSOL_ELASTIC, "elastic" }, { SIM_LINSOL_DENSE, "dense" } };
+            for (size_t k = 0; k < 2; k++) {
+                m.linsol = ls[k].ls;
+                target_links_row(s, &m, "N=20 Sp=10, 10 periods", ls[k].name, 10, 1e-8, reps, ref,
+                                 "target 20 ms", &best);
+                fprintf(s->out, "  N=20 Sp=10, 10 periods, %s: best %.1f ms (target < 20 ms)\n",
+                        ls[k].name, 1e3 * best);
+            }
+        }
+        sim_model_free(&m);
+    }
+    if (bench_links_rig_model(&m, FIL_LIMITS_EVENTS) == 0) {
+        if (bench_links_reference(&m, 1, ref) == 0) {
+            target_links_row(s, &m, "rig, 1 period", "events", 1, 1e-8, 2 * reps, ref,
+                             "target 1 ms", &best);
+            fprintf(s->out, "  rig, 1 period, events: best %.3f ms (target < 1 ms)\n", 1e3 * best);
+        }
+        sim_model_free(&m);
+    }
+}
+
 /* The issue's target: l (and the tip amplitude) to 1e-6 relative at E_L/E_R = 10 over 20
  * periods from rest, for both tanh laws, as whole runs. */
 static void target_beam(suite *s)
@@ -518,11 +582,15 @@ int bench_suite(int argc, char **argv, bench_set set)
         bench_print_header(s.out, "rhs");
         bench_links_rhs_cost(&s.t, s.out, by_mode(&s, 100, 10000, 100000, 1000000));
     }
-    if (set != BENCH_SET_LINKS && s.mode >= MODE_QUICK) {
-        fprintf(s.out, "\nbeam target: l to 1e-6 at E_L/E_R = 10 over 20 periods from rest, whole "
-                       "runs on one core (error: max relative of l and tip; error l: l alone)\n");
+    if (s.mode >= MODE_QUICK) {
+        fprintf(s.out,
+                "\ntargets: whole runs on one core, seconds (error: links max |joint "
+                "angle - reference|, rad; beam max relative of l and tip, error l: l alone)\n");
         bench_print_header(s.out, "target");
-        target_beam(&s);
+        if (set != BENCH_SET_BEAM)
+            target_links(&s);
+        if (set != BENCH_SET_LINKS)
+            target_beam(&s);
     }
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");

@@ -235,11 +235,13 @@ void bench_print_row(FILE *f, const bench_row *r)
     } else if (!strcmp(r->section, "rhs"))
         fprintf(f, "%-22s %-14s %9.0f %12.3f %10.2f\n", r->model, r->method, r->param, r->time,
                 r->ratio);
-    else if (!strcmp(r->section, "target"))
-        fprintf(f, "%-26s %-8s %7.0e %10.2e %10.2e %9.3f %9.3f %9.0f %s%s\n", r->model, r->method,
-                r->param, r->err, r->ratio, r->time, r->cpu, r->steps, r->note,
-                r->ok ? "" : " FAILED");
-    else
+    else if (!strcmp(r->section, "target")) {
+        char el[16] = "-";
+        if (isfinite(r->ratio))
+            snprintf(el, sizeof el, "%.2e", r->ratio);
+        fprintf(f, "%-26s %-8s %7.0e %10.2e %10s %9.4f %9.4f %9.0f %s%s\n", r->model, r->method,
+                r->param, r->err, el, r->time, r->cpu, r->steps, r->note, r->ok ? "" : " FAILED");
+    } else
         fprintf(f, "%-22s %-16s %12.2e %10.3f %10.3f %8.2f%s\n", r->model, r->method, r->err,
                 r->time, r->cpu, r->ratio, r->ok ? "" : " FAILED");
     fflush(f);

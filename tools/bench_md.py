@@ -68,25 +68,27 @@ def main():
                      f"{r.get('note', '')}{'' if r['ok'] else ' FAILED'} |")
     if any(r["section"] == "target" for r in rows):
         L.append("")
-        L.append("## Beam: the decay length to 1e-6")
+        L.append("## Targets")
         L.append("")
-        L.append("The issue's target: l (and here also the tip amplitude) to a relative error of "
-                 "1e-6 at E_L/E_R = 10 over 20 periods from rest, on one core. Whole runs, order "
-                 "4, against order 4 on "
+        L.append("The issues' targets as whole runs on one core (median wall and CPU seconds of "
+                 "the repeats). N-link: N = 20, Sp = 10 (uniform E = 1e-4), ten periods at rtol "
+                 "1e-8 under 20 ms; the rig, one period with events at rtol 1e-8, under 1 ms; "
+                 "error: max |joint angle - reference| (rad, reference at rtol 1e-12). Beam: l "
+                 "(and here also the tip amplitude) to 1e-6 relative at E_L/E_R = 10 over 20 "
+                 "periods from rest, order 4, against order 4 on "
                  f"{ {'quick': 321, 'default': 641, 'full': 961}.get(b.get('mode'), '?') } "
-                 "points at rtol 1e-10 (same 20 periods). "
-                 "error: the larger relative error of l and the tip amplitude; error l: l alone.")
+                 "points at rtol 1e-10 (same 20 periods); error: the larger relative error of l "
+                 "and the tip amplitude; error of l: l alone.")
         L.append("")
-        L.append("| law | grid | rtol | error | error l | wall s | CPU s | steps |")
-        L.append("|---|---|---|---|---|---|---|---|")
+        L.append("| case | method | rtol | error | error of l | wall s | CPU s | steps | note |")
+        L.append("|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             if r["section"] != "target":
                 continue
-            law = r["model"].split(" ")[1]
-            L.append(f"| {law} | {r.get('note', '').replace('grid ', '')} | "
-                     f"{fmt(r['param'], '.0e')} | {fmt(r['err'], '.2e')} | "
-                     f"{fmt(r['ratio'], '.2e')} | {fmt(r['time'], '.3f')} | "
-                     f"{fmt(r['cpu'], '.3f')} | {fmt(r['steps'], '.0f')}"
+            L.append(f"| {r['model']} | {r['method']} | {fmt(r['param'], '.0e')} | "
+                     f"{fmt(r['err'], '.2e')} | {fmt(r['ratio'], '.2e')} | "
+                     f"{fmt(r['time'], '.4f')} | {fmt(r['cpu'], '.4f')} | "
+                     f"{fmt(r['steps'], '.0f')} | {r.get('note', '')}"
                      f"{'' if r['ok'] else ' FAILED'} |")
     L.append("")
     L.append("## One right-hand side as N grows")
