@@ -225,7 +225,7 @@ static void target_links(suite *s)
 {
     sim_model m;
     double ref[64], best;
-    int reps = s->mode == MODE_FULL ? 20 : 10;
+    int reps = (int)by_mode(s, 1, 10, 10, 20);
     if (bench_links_paper_model(&m, 20, 0, 1e-4, 1) == 0) {
         if (bench_links_reference(&m, 10, ref) == 0) {
             static const struct {
@@ -262,14 +262,18 @@ static void target_beam(suite *s)
     static const bench_beam_config cf_secant[] = {
         { 4, 81, 1e-7, 3 }, { 4, 161, 1e-8, 3 }, { 4, 241, 1e-8, 3 }, { 4, 321, 1e-8, 3 }
     };
-    /* quick: a short ladder against a coarser reference (the statement is then weaker) */
-    size_t nt = by_mode(s, 0, 2, 4, 4), ns = by_mode(s, 0, 1, 4, 4);
+    /* quick: a short ladder against a coarser reference (the statement is then weaker); smoke
+     * (the machinery's test): one coarse run of each for 2 periods */
+    size_t nt = by_mode(s, 1, 2, 4, 4), ns = by_mode(s, 1, 1, 4, 4);
     bench_beam_config ref = { 4, by_mode(s, 41, 321, 641, 961), 1e-10, 3 };
-    int periods = 20;
-    if (bench_beam_target(&s->t, s->out, "beam tangent 10, 20 periods", FIL_LAW_TANH_TANGENT, 10.0,
-                          cf_tangent, nt, &ref, periods, s->repeats, 1e-6) ||
-        bench_beam_target(&s->t, s->out, "beam secant 10, 20 periods", FIL_LAW_TANH_SECANT, 10.0,
-                          cf_secant, ns, &ref, periods, s->repeats, 1e-6))
+    int periods = (int)by_mode(s, 2, 20, 20, 20);
+    char lt[48], ls[48];
+    snprintf(lt, sizeof lt, "beam tangent 10, %d periods", periods);
+    snprintf(ls, sizeof ls, "beam secant 10, %d periods", periods);
+    if (bench_beam_target(&s->t, s->out, lt, FIL_LAW_TANH_TANGENT, 10.0, cf_tangent, nt, &ref,
+                          periods, s->repeats, 1e-6) ||
+        bench_beam_target(&s->t, s->out, ls, FIL_LAW_TANH_SECANT, 10.0, cf_secant, ns, &ref,
+                          periods, s->repeats, 1e-6))
         fprintf(stderr, "cilium bench: beam target: reference failed\n");
 }
 
@@ -582,7 +586,7 @@ int bench_suite(int argc, char **argv, bench_set set)
         bench_print_header(s.out, "rhs");
         bench_links_rhs_cost(&s.t, s.out, by_mode(&s, 100, 10000, 100000, 1000000));
     }
-    if (s.mode >= MODE_QUICK) {
+    {
         fprintf(s.out,
                 "\ntargets: whole runs on one core, seconds (error: links max |joint "
                 "angle - reference|, rad; beam max relative of l and tip, error l: l alone)\n");

@@ -1,7 +1,8 @@
 /* The benchmark suite's machinery on its tiny configuration (--smoke): it runs to completion,
  * bench.json parses with one row per measured configuration and finite errors, the second run
  * takes every reference from the cache (and gives the same errors, since a reference read back
- * is the one computed), and `cilium bench compare` matches every row. No timing is checked. */
+ * is the one computed), the targets' rows are there, and `cilium bench compare` matches every
+ * row. No timing is checked. */
 #include "bench_all.h"
 #include "bench_util.h"
 #include "test.h"
@@ -47,10 +48,11 @@ int main(void)
     CHECK_EQ(run(out1, cache), 0);
     bench_cache_counts(&h1, &m1);
     CHECK(m1 - m0 >= 3); /* rig, N-link, beam references computed */
-    CHECK_EQ(h1 - h0, 0);
+    /* the targets may reuse a reference the work-precision rows computed in the same run */
+    CHECK(h1 - h0 < m1 - m0);
     CHECK_EQ(run(out2, cache), 0);
     bench_cache_counts(&h2, &m2);
-    CHECK_EQ(h2 - h1, m1 - m0); /* every one reused */
+    CHECK_EQ(h2 - h1, (h1 - h0) + (m1 - m0)); /* every lookup of the first run, from the cache */
     CHECK_EQ(m2 - m1, 0);
 
     cJSON *a = load(j1), *b = load(j2);
@@ -63,7 +65,7 @@ int main(void)
     const cJSON *mach = a ? cJSON_GetObjectItem(a, "machine") : NULL;
     CHECK(cJSON_IsString(cJSON_GetObjectItem(mach, "cpu")));
     CHECK(cJSON_IsNumber(cJSON_GetObjectItem(mach, "cores")));
-    int nwp = 0, nskip = 0, nrhs = 0;
+    int nwp = 0, nskip = 0, nrhs = 0, ntarget = 0;
     for (int i = 0; ra && i < cJSON_GetArraySize(ra); i++) {
         const cJSON *x = cJSON_GetArrayItem(ra, i), *y = cJSON_GetArrayItem(rb, i);
         const char *sec = cJSON_GetObjectItem(x, "section")->valuestring;
@@ -81,11 +83,18 @@ int main(void)
             CHECK(cJSON_GetObjectItem(x, "err")->valuedouble < 1e-6);
         } else if (!strcmp(sec, "rhs")) {
             nrhs++;
+        } else if (!strcmp(sec, "target")) {
+            ntarget++;
+            const cJSON *ea = cJSON_GetObjectItem(x, "err"), *eb = cJSON_GetObjectItem(y, "err");
+            CHECK(cJSON_IsNumber(ea) && cJSON_IsNumber(eb) && ea->valuedouble >= 0.0);
+            if (cJSON_IsNumber(ea) && cJSON_IsNumber(eb))
+                CHECK_NEAR(eb->valuedouble, ea->valuedouble, 1e-12 + 1e-9 * ea->valuedouble);
         }
     }
     CHECK(nwp >= 10);
     CHECK_EQ(nskip, 5);
     CHECK_EQ(nrhs, 2);
+    CHECK_EQ(ntarget, 5); /* N = 20 elastic and dense, the rig, the beam's two laws */
     char pngs[96];
     snprintf(pngs, sizeof pngs, "%s/wp_rig.png", out1);
     CHECK(access(pngs, R_OK) == 0);
