@@ -1,6 +1,7 @@
 """xl430_peer.py: a minimal XL430-W250 on the bus side of the QEMU tests, written from the
 e-manual (PROTOCOL.md sections 1-3) independently of the C codec, so the firmware's packets are
-checked by a second implementation: CRC-16/BUYPASS, byte stuffing, PING/READ/WRITE, a 662-byte
+checked by a second implementation: CRC-16/BUYPASS and byte stuffing (tests/pylib/dxlwire.py),
+PING/READ/WRITE, a 662-byte
 control table with the write rules the firmware's bring-up meets (EEPROM locked while torque is
 on, position limits, read-only items), and a traffic log of every instruction in order.
 
@@ -12,50 +13,14 @@ expected telemetry is known exactly). Fault injection for the tests:
                   (as the Shutdown register makes a real servo do), alert bit on every reply
   vanish_after=N  after N goal writes, never answer again
 """
+import os
 import socket
+import sys
 import threading
 import time
 
-
-def _crc_table():
-    table = []
-    for i in range(256):
-        crc = i << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x8005) if crc & 0x8000 else (crc << 1)
-        table.append(crc & 0xFFFF)
-    return table
-
-
-_CRC = _crc_table()
-
-
-def crc16(data):
-    crc = 0
-    for b in data:
-        crc = ((crc << 8) ^ _CRC[((crc >> 8) ^ b) & 0xFF]) & 0xFFFF
-    return crc
-
-
-def stuff(body):
-    out = bytearray()
-    for b in body:
-        out.append(b)
-        if len(out) >= 3 and out[-3:] == b"\xff\xff\xfd":
-            out.append(0xFD)
-    return bytes(out)
-
-
-def unstuff(body):
-    out = bytearray()
-    i = 0
-    while i < len(body):
-        out.append(body[i])
-        if len(out) >= 3 and out[-3:] == b"\xff\xff\xfd" and i + 1 < len(body) and body[i + 1] == 0xFD:
-            i += 1  # drop the stuffed FD
-        i += 1
-    return bytes(out)
-
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
+from dxlwire import crc16, stuff, unstuff  # noqa: E402,F401 (fw_e2e.py uses them from here)
 
 PING, READ, WRITE, STATUS = 0x01, 0x02, 0x03, 0x55
 ERR_ACCESS, ERR_LENGTH, ERR_LIMIT, ERR_RANGE, ERR_CRC = 0x07, 0x05, 0x06, 0x04, 0x03

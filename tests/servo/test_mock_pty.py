@@ -2,7 +2,8 @@
 """test_mock_pty.py: `cilium mock` seen by an outside client through a pty and unix sockets.
 
 The client here shares nothing with the C codec: its own CRC-16/BUYPASS (checked against the
-e-manual's ping vector), byte stuffing and status parsing, written from PROTOCOL.md 1. Standard
+e-manual's ping vector) and byte stuffing (tests/pylib/dxlwire.py, shared with the firmware
+tests' Python servo) and status parsing, written from PROTOCOL.md 1. Standard
 library only. Usage: test_mock_pty.py PATH/TO/cilium. Prints "N passed, N failed".
 """
 import os
@@ -32,33 +33,8 @@ def check(cond, what):
 
 
 # ---- Protocol 2.0, client side ----
-def crc16(data):
-    c = 0
-    for x in data:
-        c ^= x << 8
-        for _ in range(8):
-            c = ((c << 1) ^ 0x8005) & 0xFFFF if c & 0x8000 else (c << 1) & 0xFFFF
-    return c
-
-
-def stuff(body):
-    out = bytearray()
-    for x in body:
-        out.append(x)
-        if len(out) >= 3 and out[-3:] == b"\xff\xff\xfd":
-            out.append(0xFD)
-    return bytes(out)
-
-
-def unstuff(body):
-    out = bytearray()
-    i = 0
-    while i < len(body):
-        out.append(body[i])
-        if len(out) >= 3 and out[-3:] == b"\xff\xff\xfd" and i + 1 < len(body) and body[i + 1] == 0xFD:
-            i += 1
-        i += 1
-    return bytes(out)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
+from dxlwire import crc16, stuff, unstuff  # noqa: E402
 
 
 def packet(dxl_id, inst, params=b""):
