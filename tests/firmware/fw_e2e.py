@@ -407,10 +407,9 @@ def bringup_sequence(lo, hi):
             ("write", 48, hi), ("write", 52, lo), ("write", 9, 0), ("write", 64, 1)]
 
 
-def check_stream(c, recs, ctx, peer_goals, n_expected=None, tail_max=1):
-    """Content checks of streamed telemetry: order, goals against the profile, what the servo
-    received (retries excluded), positions. Returns the goals the servo got after the streamed
-    ones."""
+def check_stream_goals(c, recs, ctx, n_expected=None):
+    """The checks of streamed telemetry that need no view of the servo: line count, tick order,
+    the late counter, every goal against the profile sample of its tick."""
     if n_expected is not None:
         c.check(len(recs) == n_expected, f"{len(recs)} telemetry lines == {n_expected}")
     ks = [r["k"] for r in recs]
@@ -420,6 +419,13 @@ def check_stream(c, recs, ctx, peer_goals, n_expected=None, tail_max=1):
     exp = expected_goals(ctx, (ks[-1] + 1) if ks else 0)
     bad = [r["k"] for r in recs if r["goal"] != exp[r["k"]]]
     c.check(not bad, f"every goal equals the profile sample of its tick (bad k: {bad[:5]})")
+
+
+def check_stream(c, recs, ctx, peer_goals, n_expected=None, tail_max=1):
+    """Content checks of streamed telemetry: order, goals against the profile, what the servo
+    received (retries excluded), positions. Returns the goals the servo got after the streamed
+    ones."""
+    check_stream_goals(c, recs, ctx, n_expected)
     formula = [(r["k"], formula_goal(ctx, r["k"])) for r in recs]
     far = [k for (k, f), r in zip(formula, recs) if f is not None and abs(r["goal"] - f) > 1]
     c.check(not far, f"goals agree with an independent evaluation (bad k: {far[:5]})")
@@ -601,15 +607,7 @@ def sc_vanish(c, link, ctx):
 
 
 def check_stream_only(c, recs, ctx, n_expected=None):
-    if n_expected is not None:
-        c.check(len(recs) == n_expected, f"{len(recs)} telemetry lines == {n_expected}")
-    ks = [r["k"] for r in recs]
-    c.check(all(b > a for a, b in zip(ks, ks[1:])), "tick index strictly increasing")
-    skipped = (ks[-1] + 1 - len(ks)) if ks else 0
-    c.check(not recs or recs[-1]["late"] == skipped, f"late counter == skipped slots ({skipped})")
-    exp = expected_goals(ctx, (ks[-1] + 1) if ks else 0)
-    bad = [r["k"] for r in recs if r["goal"] != exp[r["k"]]]
-    c.check(not bad, f"every goal equals the profile sample of its tick (bad k: {bad[:5]})")
+    check_stream_goals(c, recs, ctx, n_expected)
     lo, hi = ticks(float(ctx.params["min"])), ticks(float(ctx.params["max"]))
     c.check(all(lo <= r["goal"] <= hi for r in recs), "no goal outside the position limits")
 
