@@ -233,6 +233,24 @@ static dxl_rc check_out(uint8_t *buf, size_t cap, size_t *out_len)
     return DXL_OK;
 }
 
+/* check_out, then the checks of a packet that carries one addressed payload of n bytes (data
+ * may be NULL only when n is 0; id_ok: the packet's ID is valid for its kind), in the order
+ * their errors are reported: bad argument, bad ID, too long. */
+static dxl_rc check_payload(uint8_t *buf, size_t cap, size_t *out_len, const uint8_t *data,
+                            size_t n, bool id_ok)
+{
+    dxl_rc rc = check_out(buf, cap, out_len);
+    if (rc != DXL_OK)
+        return rc;
+    if (n && !data)
+        return DXL_E_BAD_ARG;
+    if (!id_ok)
+        return DXL_E_BAD_ID;
+    if (n > DXL_LEN_MAX)
+        return DXL_E_TOO_LONG;
+    return DXL_OK;
+}
+
 /* Each of ids[0..count) a device ID, at most once. */
 static dxl_rc check_id_list(const uint8_t *ids, size_t count, size_t stride)
 {
@@ -256,15 +274,9 @@ static dxl_rc check_id_list(const uint8_t *ids, size_t count, size_t stride)
 dxl_rc dxl_build_instruction(uint8_t *buf, size_t cap, uint8_t id, uint8_t inst,
                              const uint8_t *params, size_t n_params, size_t *out_len)
 {
-    dxl_rc rc = check_out(buf, cap, out_len);
+    dxl_rc rc = check_payload(buf, cap, out_len, params, n_params, id_target(id));
     if (rc != DXL_OK)
         return rc;
-    if (n_params && !params)
-        return DXL_E_BAD_ARG;
-    if (!id_target(id))
-        return DXL_E_BAD_ID;
-    if (n_params > DXL_LEN_MAX)
-        return DXL_E_TOO_LONG;
     if (cap < DXL_INST_OVERHEAD + n_params)
         return DXL_E_NOSPACE;
     writer w;
@@ -296,15 +308,9 @@ dxl_rc dxl_build_read(uint8_t *buf, size_t cap, uint8_t id, uint16_t addr, uint1
 static dxl_rc build_write(uint8_t *buf, size_t cap, uint8_t id, uint8_t inst, uint16_t addr,
                           const uint8_t *data, size_t n, size_t *out_len)
 {
-    dxl_rc rc = check_out(buf, cap, out_len);
+    dxl_rc rc = check_payload(buf, cap, out_len, data, n, id_target(id));
     if (rc != DXL_OK)
         return rc;
-    if (n && !data)
-        return DXL_E_BAD_ARG;
-    if (!id_target(id))
-        return DXL_E_BAD_ID;
-    if (n > DXL_LEN_MAX)
-        return DXL_E_TOO_LONG;
     writer w;
     wr_begin(&w, buf, cap, id, inst, true);
     wr_u16(&w, addr);
@@ -492,15 +498,9 @@ dxl_rc dxl_build_bulk_write(uint8_t *buf, size_t cap, const dxl_bulk_write_item 
 dxl_rc dxl_build_status(uint8_t *buf, size_t cap, uint8_t id, uint8_t err, const uint8_t *params,
                         size_t n_params, size_t *out_len)
 {
-    dxl_rc rc = check_out(buf, cap, out_len);
+    dxl_rc rc = check_payload(buf, cap, out_len, params, n_params, id_device(id));
     if (rc != DXL_OK)
         return rc;
-    if (n_params && !params)
-        return DXL_E_BAD_ARG;
-    if (!id_device(id))
-        return DXL_E_BAD_ID;
-    if (n_params > DXL_LEN_MAX)
-        return DXL_E_TOO_LONG;
     if (cap < DXL_STATUS_OVERHEAD + n_params)
         return DXL_E_NOSPACE;
     writer w;
