@@ -1,6 +1,8 @@
 /* beam_report.c: summary.json, CSV and PNG outputs of a beam run (see beam_report.h). */
 #include "beam_report.h"
 
+#include "scene.h"
+
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
@@ -283,8 +285,7 @@ int beam_report_run_scene(const cJSON *scene, const char *dir, int *nwarnings, c
                           size_t errlen)
 {
     beam_params p;
-    beam_params_default(&p);
-    if (beam_params_from_json(scene, &p, err, errlen))
+    if (scene_build_beam(scene, &p, err, errlen))
         return 2;
     beam_result r;
     int rc = beam_run(&p, NULL, &r, err, errlen) ? 1 : 0;

@@ -27,7 +27,7 @@ int beam_report_write(const char *dir, const beam_params *p, const beam_result *
                       const struct cJSON *scene, char *err, size_t errlen);
 
 /* The whole of `cilium sim` for a "model": "beam" scene (a tree the scene loader has already
- * given its defaults and overrides): beam_params_from_json, beam_run, beam_report_write into
+ * given its defaults and overrides): scene_build_beam, beam_run, beam_report_write into
  * dir, the scene echoed in summary.json. Returns the exit status: 0 done, 1 the work failed
  * (solver or files; err says what), 2 bad input (err names the key path). Warnings, if any,
  * are in summary.json; *nwarnings (may be NULL) gets their count. */

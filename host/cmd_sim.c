@@ -7,6 +7,7 @@
 
 #include "plot.h"
 #include "scene.h"
+#include "scene_schema.h"
 #include "sim.h"
 
 #include <cjson/cJSON.h>
@@ -23,6 +24,7 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: cilium sim SCENE [--set key.path=value]... [--out DIR]\n"
+               "       cilium sim --keys   (every scene key: type, unit, default, range)\n"
                "  run a scene; writes DIR/summary.json (default DIR: out) and the CSV series\n"
                "  the scene's outputs ask for (tip, shape, curvature, pin_force, energy,\n"
                "  plots). Metrics: tip_amplitude, K, K_max, s_max, pin_force_mean,\n"
@@ -343,13 +345,14 @@ int cmd_sim(int argc, char **argv)
     static const struct option opts[] = { { "set", required_argument, NULL, 's' },
                                           { "out", required_argument, NULL, 'o' },
                                           { "help", no_argument, NULL, 'h' },
+                                          { "keys", no_argument, NULL, 'k' },
                                           { NULL, 0, NULL, 0 } };
     const char *sets[MAX_SETS];
     size_t nsets = 0;
     const char *dir = "out";
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "s:o:h", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:o:hk", opts, NULL)) != -1) {
         switch (c) {
         case 's':
             if (nsets == MAX_SETS) {
@@ -364,6 +367,10 @@ int cmd_sim(int argc, char **argv)
         case 'h':
             usage(stdout);
             return 0;
+        case 'k':
+            /* the scene schema as docs/scene-keys.md's table */
+            scene_schema_print(stdout);
+            return fflush(stdout) || ferror(stdout) ? 1 : 0;
         default:
             usage(stderr);
             return 2;

@@ -1,10 +1,11 @@
-/* beam.c: parameters, scene reading and the discretisation (stencils, right-hand side) of the
+/* beam.c: parameters and the discretisation (stencils, right-hand side) of the
  * small-amplitude beam (see beam.h). */
 #include "beam.h"
 
+#include "scene_schema.h"
+
 #include <sundials/sundials_dense.h>
 
-#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -15,24 +16,25 @@
 
 void beam_params_default(beam_params *p)
 {
+    /* the scene schema's beam defaults: one place for them */
     memset(p, 0, sizeof *p);
-    p->grid = 201;
-    p->order = 2;
+    p->grid = (size_t)scene_schema_default("filament.grid", 1);
+    p->order = (int)scene_schema_default("filament.order", 1);
     p->law.kind = FIL_LAW_UNIFORM;
-    p->law.E = 1e-4;
-    p->law.eps = 0.1;
-    p->amplitude = 0.1;
-    p->period = BEAM_TWO_PI;
-    p->rtol = 1e-8;
-    p->atol = 1e-10;
-    p->periods = 20;
-    p->samples_per_period = 200;
-    p->until_periodic = 0;
-    p->periodic_tol = 1e-8;
+    p->law.E = scene_schema_default("filament.stiffness.E", 1);
+    p->law.eps = scene_schema_default("filament.stiffness.eps", 1);
+    p->amplitude = scene_schema_default("actuation.amplitude", 1);
+    p->period = scene_schema_default("actuation.period", 1);
+    p->rtol = scene_schema_default("solver.rtol", 1);
+    p->atol = scene_schema_default("solver.atol", 1);
+    p->periods = (int)scene_schema_default("run.periods", 1);
+    p->samples_per_period = (int)scene_schema_default("run.samples_per_period", 1);
+    p->until_periodic = scene_schema_default("run.until_periodic", 1) != 0.0;
+    p->periodic_tol = scene_schema_default("run.periodic_tol", 1);
     p->outputs = BEAM_OUT_TIP | BEAM_OUT_ENVELOPE | BEAM_OUT_DECAY_LENGTH;
-    p->jacobian_every = 3;
+    p->jacobian_every = (int)scene_schema_default("solver.jacobian_every", 1);
     p->skip_linear = 1;
-    p->max_steps = 200000;
+    p->max_steps = (long)scene_schema_default("solver.max_steps", 1);
 }
 
 static int fail(char *err, size_t errlen, const char *fmt, ...)
@@ -89,204 +91,6 @@ int beam_params_check(const beam_params *p, char *err, size_t errlen)
         return fail(err, errlen, "solver.max_steps: must be an integer >= 1");
     if (!isfinite(p->periodic_tol) || p->periodic_tol <= 0.0)
         return fail(err, errlen, "run.periodic_tol: must be a finite number > 0");
-    return 0;
-}
-
-/* ---- scene reading ---- */
-
-/* Look up key in obj (NULL obj: absent); NULL when absent. */
-static const cJSON *member(const cJSON *obj, const char *key)
-{
-    return obj ? cJSON_GetObjectItemCaseSensitive(obj, key) : NULL;
-}
-
-/* Read a number at path into *out when present. */
-static int get_number(const cJSON *item, const char *path, double *out, char *err, size_t errlen)
-{
-    if (!item)
-        return 0;
-    if (!cJSON_IsNumber(item) || !isfinite(item->valuedouble))
-        return fail(err, errlen, "%s: must be a number", path);
-    *out = item->valuedouble;
-    return 0;
-}
-
-/* Read an integer in [lo, hi] at path into *out when present. */
-static int get_int(const cJSON *item, const char *path, long lo, long hi, long *out, char *err,
-                   size_t errlen)
-{
-    if (!item)
-        return 0;
-    double v = item->valuedouble;
-    if (!cJSON_IsNumber(item) || !isfinite(v) || v != floor(v) || v < (double)lo ||
-        v > (double)hi) {
-        if (hi >= 1000000)
-            return fail(err, errlen, "%s: must be an integer >= %ld", path, lo);
-        return fail(err, errlen, "%s: must be an integer in [%ld, %ld]", path, lo, hi);
-    }
-    *out = (long)v;
-    return 0;
-}
-
-static int get_bool(const cJSON *item, const char *path, int *out, char *err, size_t errlen)
-{
-    if (!item)
-        return 0;
-    if (!cJSON_IsBool(item))
-        return fail(err, errlen, "%s: must be true or false", path);
-    *out = cJSON_IsTrue(item) ? 1 : 0;
-    return 0;
-}
-
-/* An optional sub-object at path: NULL when absent; error when present and not an object. */
-static int get_object(const cJSON *parent, const char *key, const char *path, const cJSON **out,
-                      char *err, size_t errlen)
-{
-    const cJSON *o = member(parent, key);
-    *out = NULL;
-    if (!o)
-        return 0;
-    if (!cJSON_IsObject(o))
-        return fail(err, errlen, "%s: must be an object", path);
-    *out = o;
-    return 0;
-}
-
-static const struct {
-    const char *name;
-    unsigned bit;
-} beam_output_names[] = {
-    { "tip", BEAM_OUT_TIP },
-    { "envelope", BEAM_OUT_ENVELOPE },
-    { "decay_length", BEAM_OUT_DECAY_LENGTH },
-    { "decay_length_ratio", BEAM_OUT_DECAY_LENGTH_RATIO },
-    { "snapshots", BEAM_OUT_SNAPSHOTS },
-    { "plots", BEAM_OUT_PLOTS },
-};
-
-static int read_stiffness(const cJSON *st, fil_law *law, char *err, size_t errlen)
-{
-    const cJSON *lawname = member(st, "law");
-    if (lawname) {
-        if (!cJSON_IsString(lawname))
-            return fail(err, errlen, "filament.stiffness.law: must be a string");
-        if (!strcmp(lawname->valuestring, "uniform"))
-            law->kind = FIL_LAW_UNIFORM;
-        else if (!strcmp(lawname->valuestring, "tanh-secant"))
-            law->kind = FIL_LAW_TANH_SECANT;
-        else if (!strcmp(lawname->valuestring, "tanh-tangent"))
-            law->kind = FIL_LAW_TANH_TANGENT;
-        else
-            return fail(err, errlen,
-                        "filament.stiffness.law: '%s' is not uniform, tanh-secant or "
-                        "tanh-tangent (the beam model has no hinge law)",
-                        lawname->valuestring);
-    }
-    if (get_number(member(st, "E"), "filament.stiffness.E", &law->E, err, errlen) ||
-        get_number(member(st, "E_L"), "filament.stiffness.E_L", &law->E_L, err, errlen) ||
-        get_number(member(st, "E_R"), "filament.stiffness.E_R", &law->E_R, err, errlen) ||
-        get_number(member(st, "eps"), "filament.stiffness.eps", &law->eps, err, errlen))
-        return -1;
-    if (law->kind == FIL_LAW_UNIFORM && !member(st, "E") && member(st, "E_R"))
-        return fail(err, errlen, "filament.stiffness.E: the uniform law needs E (not E_L/E_R)");
-    if (law->kind != FIL_LAW_UNIFORM && (!member(st, "E_L") || !member(st, "E_R")))
-        return fail(err, errlen, "filament.stiffness.%s: the tanh laws need E_L and E_R",
-                    member(st, "E_L") ? "E_R" : "E_L");
-    return 0;
-}
-
-int beam_params_from_json(const cJSON *scene, beam_params *out, char *err, size_t errlen)
-{
-    beam_params p = *out;
-    if (!cJSON_IsObject(scene))
-        return fail(err, errlen, "scene: must be a JSON object");
-    const cJSON *model = member(scene, "model");
-    if (model && (!cJSON_IsString(model) || strcmp(model->valuestring, "beam")))
-        return fail(err, errlen, "model: must be \"beam\" for the beam solver");
-    const cJSON *units = member(scene, "units");
-    if (units && (!cJSON_IsString(units) || strcmp(units->valuestring, "dimensionless")))
-        return fail(err, errlen, "units: the beam model is dimensionless only");
-
-    const cJSON *fil, *st, *act, *sol, *run;
-    long v;
-    if (get_object(scene, "filament", "filament", &fil, err, errlen) ||
-        get_object(fil, "stiffness", "filament.stiffness", &st, err, errlen) ||
-        get_object(scene, "actuation", "actuation", &act, err, errlen) ||
-        get_object(scene, "solver", "solver", &sol, err, errlen) ||
-        get_object(scene, "run", "run", &run, err, errlen))
-        return -1;
-
-    v = (long)p.grid;
-    if (get_int(member(fil, "grid"), "filament.grid", 8, 1000000, &v, err, errlen))
-        return -1;
-    p.grid = (size_t)v;
-    v = p.order;
-    if (member(fil, "order") &&
-        (get_int(member(fil, "order"), "filament.order", 2, 4, &v, err, errlen) ||
-         (v != 2 && v != 4)))
-        return fail(err, errlen, "filament.order: must be 2 or 4");
-    p.order = (int)v;
-    if (st && read_stiffness(st, &p.law, err, errlen))
-        return -1;
-
-    const cJSON *prof = member(act, "profile");
-    if (prof && (!cJSON_IsString(prof) || strcmp(prof->valuestring, "sine")))
-        return fail(err, errlen, "actuation.profile: the beam model drives with \"sine\" only");
-    if (get_number(member(act, "amplitude"), "actuation.amplitude", &p.amplitude, err, errlen) ||
-        get_number(member(act, "period"), "actuation.period", &p.period, err, errlen) ||
-        get_number(member(sol, "rtol"), "solver.rtol", &p.rtol, err, errlen) ||
-        get_number(member(sol, "atol"), "solver.atol", &p.atol, err, errlen))
-        return -1;
-
-    v = p.jacobian_every;
-    if (get_int(member(sol, "jacobian_every"), "solver.jacobian_every", 0, 1000000, &v, err,
-                errlen))
-        return -1;
-    p.jacobian_every = (int)v;
-    v = p.max_steps;
-    if (get_int(member(sol, "max_steps"), "solver.max_steps", 1, 1000000000, &v, err, errlen))
-        return -1;
-    p.max_steps = v;
-    v = p.periods;
-    if (get_int(member(run, "periods"), "run.periods", 1, 1000000, &v, err, errlen))
-        return -1;
-    p.periods = (int)v;
-    v = p.samples_per_period;
-    if (get_int(member(run, "samples_per_period"), "run.samples_per_period", 8, 100000, &v, err,
-                errlen))
-        return -1;
-    p.samples_per_period = (int)v;
-    if (get_bool(member(run, "until_periodic"), "run.until_periodic", &p.until_periodic, err,
-                 errlen) ||
-        get_number(member(run, "periodic_tol"), "run.periodic_tol", &p.periodic_tol, err, errlen))
-        return -1;
-
-    const cJSON *outs = member(scene, "outputs");
-    if (outs) {
-        if (!cJSON_IsArray(outs))
-            return fail(err, errlen, "outputs: must be a list of names");
-        p.outputs = 0;
-        int i = 0;
-        const cJSON *o;
-        cJSON_ArrayForEach(o, outs)
-        {
-            if (!cJSON_IsString(o))
-                return fail(err, errlen, "outputs[%d]: must be a string", i);
-            size_t k = 0, nk = sizeof beam_output_names / sizeof beam_output_names[0];
-            while (k < nk && strcmp(o->valuestring, beam_output_names[k].name))
-                k++;
-            if (k == nk)
-                return fail(err, errlen,
-                            "outputs[%d]: '%s' is not a beam output (tip, envelope, "
-                            "decay_length, decay_length_ratio, snapshots, plots)",
-                            i, o->valuestring);
-            p.outputs |= beam_output_names[k].bit;
-            i++;
-        }
-    }
-    if (beam_params_check(&p, err, errlen))
-        return -1;
-    *out = p;
     return 0;
 }
 

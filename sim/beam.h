@@ -24,22 +24,20 @@
  * tolerance; samples (samples_per_period) feed the tip series, snapshots and the
  * period-to-period difference. Secant-law runs above E_L/E_R = 11.016 carry a warning.
  *
- * Contract: beam_params is plain data (built by beam_params_default + beam_params_from_json,
- * or by hand in tests); beam_model is const after beam_model_new and owns its stencils;
- * beam_data (moments, curvature, two periods of samples, extremes) is one allocation per run
- * (private to beam_run.c); beam_result owns its arrays
- * (free with beam_result_free). Everything is dimensionless: length 1, drive period
- * actuation.period (2 pi: unit angular frequency), E in C_N omega L^4. Not for ISRs; the
- * run functions allocate. Errors (bad input, solver failure) come back as a nonzero return and
- * a message in the caller's err buffer naming the key path or the failing step. */
+ * Contract: beam_params is plain data (built by scene_build_beam from a scene, or by
+ * beam_params_default and by hand in tests); beam_model is const after beam_model_new and owns its
+ * stencils; beam_data (moments, curvature, two periods of samples, extremes) is one allocation per
+ * run (private to beam_run.c); beam_result owns its arrays (free with beam_result_free). Everything
+ * is dimensionless: length 1, drive period actuation.period (2 pi: unit angular frequency), E in
+ * C_N omega L^4. Not for ISRs; the run functions allocate. Errors (bad input, solver failure) come
+ * back as a nonzero return and a message in the caller's err buffer naming the key path or the
+ * failing step. */
 #ifndef CILIUM_BEAM_H
 #define CILIUM_BEAM_H
 
 #include <stddef.h>
 
 #include "fil_law.h"
-
-struct cJSON;
 
 /* Observers a run computes (bit mask; only those requested cost anything). */
 enum {
@@ -78,25 +76,15 @@ typedef struct {
                                budget) [solver.max_steps] >= 1, default 200000 */
 } beam_params;
 
-/* Defaults: grid 201, order 2, uniform E = 1e-4, A = 0.1, period 2 pi, rtol 1e-8, atol 1e-10,
- * 20 periods, 200 samples per period, fixed periods, periodic_tol 1e-8, outputs tip, envelope
- * and decay_length, jacobian_every 3 (halves the work of the tanh laws against CVODE's
- * default heuristics at equal accuracy; see cilium bench beam), skip_linear on. */
+/* Defaults (the scene schema's beam defaults, sim/scene_schema.c): grid 201, order 2, uniform E =
+ * 1e-4, A = 0.1, period 2 pi, rtol 1e-8, atol 1e-10, 20 periods, 200 samples per period, fixed
+ * periods, periodic_tol 1e-8, outputs tip, envelope and decay_length, jacobian_every 3 (halves the
+ * work of the tanh laws against CVODE's default heuristics at equal accuracy; see cilium bench
+ * beam), skip_linear on. */
 void beam_params_default(beam_params *p);
 
 /* Validate parameters; 0 when valid, else -1 with a message naming the key path. */
 int beam_params_check(const beam_params *p, char *err, size_t errlen);
-
-/* Read the beam keys from a scene tree (after the scene loader's defaults and overrides):
- * "model" (must be "beam" when present), filament.grid, filament.order, filament.stiffness
- * {law: uniform | tanh-secant | tanh-tangent, E | E_L, E_R, eps (default 0.1)},
- * actuation.{profile (sine only), amplitude, period}, solver.{rtol, atol, jacobian_every,
- * max_steps},
- * run.{periods, samples_per_period, until_periodic, periodic_tol}, outputs (list of tip,
- * envelope, decay_length, decay_length_ratio, snapshots, plots). Absent keys keep
- * beam_params_default's values. Returns 0, or -1 with err naming the key path
- * ("filament.grid: must be an integer >= 8"). */
-int beam_params_from_json(const struct cJSON *scene, beam_params *out, char *err, size_t errlen);
 
 /* A sparse row: value = sum_{j < len} c[j] * v[j0 + j] + g * a(t). */
 #define BEAM_ROW_MAX 10

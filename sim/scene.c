@@ -1,101 +1,20 @@
-/* scene.c: scene loading, overrides, validation and the model they build (see scene.h). */
+/* scene.c: scene loading, overrides, validation and the models they build (see scene.h). Every
+ * key, default, type and range comes from the table in scene_schema.c. */
+#define _POSIX_C_SOURCE 200809L /* fileno */
 #include "scene.h"
 
+#include "scene_schema.h"
+
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
-/* Defaults: every key a links scene may omit. Laws' parameters E_L, E_R have none. */
-static const char scene_defaults[] =
-    "{\"units\":\"dimensionless\",\"model\":\"links\","
-    "\"filament\":{\"links\":40,\"length\":1.0,"
-    "\"stiffness\":{\"law\":\"uniform\",\"E\":1.6e-3,\"eps\":0.1}},"
-    "\"fluid\":{\"drag_ratio\":2.0,\"c_n\":1.0},"
-    "\"actuation\":{\"profile\":\"sine\",\"amplitude\":1.5707963267948966,"
-    "\"period\":6.283185307179586,\"phase\":0.0,\"centre\":0.0,\"ramp_periods\":0.0},"
-    "\"solver\":{\"rtol\":1e-8,\"atol\":1e-10,\"linear\":\"auto\",\"bandwidth\":2,"
-    "\"max_steps\":100000,\"hmax\":0.0},"
-    "\"run\":{\"periods\":10,\"samples_per_period\":200,\"until_periodic\":false,"
-    "\"periodic_tol\":1e-6},"
-    "\"outputs\":[\"tip\"]}";
-
-/* A beam scene's defaults where they differ from the links scene's: beam_params_default's
- * (sim/beam.c; tests/scene/test_scene_beam_defaults keeps the two in step), merged over the
- * defaults above when the file (or a --set) says "model": "beam". */
-static const char scene_beam_defaults[] =
-    "{\"filament\":{\"stiffness\":{\"law\":\"uniform\",\"E\":1e-4}},"
-    "\"actuation\":{\"amplitude\":0.1},\"solver\":{\"max_steps\":200000},"
-    "\"run\":{\"periods\":20,\"periodic_tol\":1e-8},"
-    "\"outputs\":[\"tip\",\"envelope\",\"decay_length\"]}";
-
-/* Whether the file or an override sets model to "beam" (the last word wins, as set_path). */
-static int wants_beam(const cJSON *file, const char *const *overrides, size_t n_overrides)
-{
-    const cJSON *mdl = cJSON_GetObjectItemCaseSensitive(file, "model");
-    int beam = cJSON_IsString(mdl) && !strcmp(mdl->valuestring, "beam");
-    for (size_t i = 0; i < n_overrides; i++)
-        if (!strncmp(overrides[i], "model=", 6))
-            beam = !strcmp(overrides[i] + 6, "beam") || !strcmp(overrides[i] + 6, "\"beam\"");
-    return beam;
-}
-
-/* Known key paths ("*" after a prefix: any subtree, left to the beam solver). */
-static const char *const known_links[] = { "units",
-                                           "model",
-                                           "name",
-                                           "comment",
-                                           "filament",
-                                           "filament.links",
-                                           "filament.length",
-                                           "filament.link_lengths",
-                                           "filament.radius",
-                                           "filament.stiffness",
-                                           "filament.stiffness.law",
-                                           "filament.stiffness.E",
-                                           "filament.stiffness.E_L",
-                                           "filament.stiffness.E_R",
-                                           "filament.stiffness.eps",
-                                           "filament.limits",
-                                           "filament.limits.min_deg",
-                                           "filament.limits.max_deg",
-                                           "filament.limits.method",
-                                           "filament.limits.stiffness",
-                                           "filament.limits.tol",
-                                           "fluid",
-                                           "fluid.drag_ratio",
-                                           "fluid.c_n",
-                                           "fluid.viscosity",
-                                           "fluid.coefficients",
-                                           "fluid.density",
-                                           "actuation",
-                                           "actuation.profile",
-                                           "actuation.amplitude",
-                                           "actuation.period",
-                                           "actuation.phase",
-                                           "actuation.centre",
-                                           "actuation.ramp_periods",
-                                           "solver",
-                                           "solver.rtol",
-                                           "solver.atol",
-                                           "solver.linear",
-                                           "solver.bandwidth",
-                                           "solver.max_steps",
-                                           "solver.hmax",
-                                           "run",
-                                           "run.periods",
-                                           "run.samples_per_period",
-                                           "run.until_periodic",
-                                           "run.periodic_tol",
-                                           "outputs",
-                                           NULL };
-static const char *const known_beam_only[] = { "filament.grid", "filament.order", "beam",
-                                               "solver.jacobian_every", NULL };
-
-static const char *const output_names[] = { "tip",       "shape", "curvature", "K",
-                                            "pin_force", "plots", "energy",    NULL };
+#define SCENE_PI 3.14159265358979323846
 
 typedef struct {
     const char *name;
@@ -105,7 +24,7 @@ typedef struct {
 
 static int fail(vctx *v, const char *path, const char *fmt, ...)
 {
-    char msg[256];
+    char msg[320];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
@@ -114,7 +33,7 @@ static int fail(vctx *v, const char *path, const char *fmt, ...)
     return -1;
 }
 
-#define SCENE_PI 3.14159265358979323846
+/* ---- paths in a tree ---- */
 
 /* Split a dotted path in place: the segments, NUL-terminated, up to max; returns the count
  * (0 for an empty segment, which no key path has). */
@@ -147,47 +66,8 @@ static cJSON *get_path(const cJSON *tree, const char *path)
     return (cJSON *)node;
 }
 
-/* Deep merge src into dst: objects merge key by key, anything else replaces. */
-static int merge(cJSON *dst, const cJSON *src)
-{
-    for (const cJSON *s = src->child; s; s = s->next) {
-        cJSON *d = cJSON_GetObjectItemCaseSensitive(dst, s->string);
-        if (d && cJSON_IsObject(d) && cJSON_IsObject(s)) {
-            if (merge(d, s))
-                return -1;
-            continue;
-        }
-        cJSON *c = cJSON_Duplicate(s, 1);
-        if (!c)
-            return -1;
-        if (d)
-            cJSON_ReplaceItemInObjectCaseSensitive(dst, s->string, c);
-        else
-            cJSON_AddItemToObject(dst, s->string, c);
-    }
-    return 0;
-}
-
-/* Value of an override: number, true/false/null, JSON array or object, else a string. */
-static cJSON *parse_value(const char *text)
-{
-    if (!strcmp(text, "true"))
-        return cJSON_CreateBool(1);
-    if (!strcmp(text, "false"))
-        return cJSON_CreateBool(0);
-    if (!strcmp(text, "null"))
-        return cJSON_CreateNull();
-    if (text[0] == '[' || text[0] == '{')
-        return cJSON_Parse(text);
-    char *end;
-    errno = 0;
-    double v = strtod(text, &end);
-    if (end != text && *end == 0)
-        return cJSON_CreateNumber(v); /* also "nan", "inf": validation rejects them */
-    return cJSON_CreateString(text);
-}
-
-/* Put item at the dotted path, creating objects on the way. Takes ownership of item. */
+/* Put item at the dotted path, creating objects on the way (item NULL: remove the key).
+ * Takes ownership of item. Returns 0, or -1 when a segment on the way is not an object. */
 static int set_path(cJSON *tree, const char *path, cJSON *item)
 {
     char buf[256], *seg[16];
@@ -199,14 +79,20 @@ static int set_path(cJSON *tree, const char *path, cJSON *item)
             break;
         cJSON *child = cJSON_GetObjectItemCaseSensitive(node, seg[i]);
         if (i == n - 1) {
-            if (child)
+            if (!item)
+                cJSON_DeleteItemFromObjectCaseSensitive(node, seg[i]);
+            else if (child)
                 cJSON_ReplaceItemInObjectCaseSensitive(node, seg[i], item);
             else
                 cJSON_AddItemToObject(node, seg[i], item);
             return 0;
         }
         if (!child) {
+            if (!item)
+                return 0;
             child = cJSON_CreateObject();
+            if (!child)
+                break;
             cJSON_AddItemToObject(node, seg[i], child);
         }
         node = child;
@@ -221,21 +107,58 @@ int scene_set_number(cJSON *tree, const char *path, double v)
     return n ? set_path(tree, path, n) : -1;
 }
 
-static int in_list(const char *const *list, const char *path)
+/* ---- the context: which keys apply ---- */
+
+static int choice_index(const char *const *choices, const char *s)
 {
-    for (size_t i = 0; list[i]; i++) {
-        size_t n = strlen(list[i]);
-        if (!strcmp(list[i], path))
-            return 1;
-        /* beam-only entries cover their subtree */
-        if (list == known_beam_only && !strncmp(list[i], path, n) && path[n] == '.')
-            return 1;
-    }
-    return 0;
+    for (int i = 0; choices && choices[i]; i++)
+        if (!strcmp(choices[i], s))
+            return i;
+    return -1;
 }
 
-/* Every key of every object is known (a "comment" is allowed anywhere). */
-static int check_keys(vctx *v, const cJSON *obj, const char *prefix, int beam)
+/* The string at path, or the schema default for the model (beam: 1) when absent or not a
+ * string (a wrong type is reported by the type checks). */
+static const char *selector(const cJSON *t, const char *path, int beam)
+{
+    const cJSON *n = get_path(t, path);
+    if (cJSON_IsString(n))
+        return n->valuestring;
+    const scene_key *k = scene_schema_find(path);
+    const scene_default *d = beam ? &k->dflt_beam : &k->dflt_links;
+    return d->has && d->text ? d->text : "";
+}
+
+static unsigned context_of(const cJSON *t)
+{
+    const char *model = selector(t, "model", 0);
+    int beam = !strcmp(model, "beam");
+    unsigned c = beam ? SCENE_C_BEAM : SCENE_C_LINKS;
+    int si = !strcmp(selector(t, "units", beam), "si");
+    c |= si ? SCENE_C_SI : SCENE_C_DIM;
+    const char *law = selector(t, "filament.stiffness.law", beam);
+    c |= !strcmp(law, "tanh-secant")    ? SCENE_C_SECANT
+         : !strcmp(law, "tanh-tangent") ? SCENE_C_TANGENT
+         : !strcmp(law, "hinge")        ? SCENE_C_HINGE
+                                        : SCENE_C_UNIFORM;
+    if (beam || !get_path(t, "filament.limits"))
+        c |= SCENE_C_NOLIMITS;
+    else
+        c |= !strcmp(selector(t, "filament.limits.method", beam), "penalty") ? SCENE_C_PENALTY
+                                                                             : SCENE_C_EVENTS;
+    c |= si && strcmp(selector(t, "fluid.coefficients", beam), "ratio") ? SCENE_C_SLENDER
+                                                                        : SCENE_C_RATIO;
+    const char *lin = selector(t, "solver.linear", beam);
+    c |= !strcmp(lin, "dense")     ? SCENE_C_LIN_DENSE
+         : !strcmp(lin, "band")    ? SCENE_C_LIN_BAND
+         : !strcmp(lin, "elastic") ? SCENE_C_LIN_ELASTIC
+                                   : SCENE_C_LIN_AUTO;
+    return c;
+}
+
+/* Every key of every object is in the table and applies to this scene ("comment" is allowed
+ * in every object). */
+static int check_keys(vctx *v, const cJSON *obj, const char *prefix, unsigned ctx)
 {
     for (const cJSON *c = obj->child; c; c = c->next) {
         char path[256];
@@ -243,264 +166,323 @@ static int check_keys(vctx *v, const cJSON *obj, const char *prefix, int beam)
             snprintf(path, sizeof path, "%s.%s", prefix, c->string);
         else
             snprintf(path, sizeof path, "%s", c->string);
-        if (!strcmp(c->string, "comment"))
-            continue;
-        if (in_list(known_beam_only, path)) {
-            if (!beam)
-                return fail(v, path, "only for model \"beam\"");
+        if (!strcmp(c->string, "comment")) {
+            if (!cJSON_IsString(c))
+                return fail(v, path, "must be a string");
             continue;
         }
-        if (!in_list(known_links, path))
-            return fail(v, path, "unknown key");
-        if (cJSON_IsObject(c) && check_keys(v, c, path, beam))
-            return -1;
+        const scene_key *k = scene_schema_find(path);
+        if (!k)
+            return fail(v, path, "unknown key (cilium sim --keys lists them)");
+        char needs[200];
+        if (scene_schema_needs(k, ctx, needs, sizeof needs))
+            return fail(v, path, "not used by this scene: only for %s; remove it (--set %s=null)",
+                        needs, path);
+        if (k->type == SCENE_T_OBJECT) {
+            if (!cJSON_IsObject(c))
+                return fail(v, path, "must be an object");
+            if (check_keys(v, c, path, ctx))
+                return -1;
+        }
     }
     return 0;
 }
 
-/* Typed getters: present (after the defaults) and of the right type, finite numbers. */
-static int get_num(vctx *v, const cJSON *t, const char *path, double *out)
+/* ---- typed values ---- */
+
+static int range_ok(const scene_key *k, double x)
 {
-    const cJSON *n = get_path(t, path);
-    if (!n)
-        return fail(v, path, "missing");
+    if ((k->range & SCENE_R_LO) && ((k->range & SCENE_R_LO_OPEN) ? !(x > k->lo) : !(x >= k->lo)))
+        return 0;
+    if ((k->range & SCENE_R_HI) && ((k->range & SCENE_R_HI_OPEN) ? !(x < k->hi) : !(x <= k->hi)))
+        return 0;
+    return 1;
+}
+
+static void range_text(const scene_key *k, char *buf, size_t len)
+{
+    if ((k->range & SCENE_R_LO) && (k->range & SCENE_R_HI))
+        snprintf(buf, len, "in %s%g, %g%s", (k->range & SCENE_R_LO_OPEN) ? "(" : "[", k->lo, k->hi,
+                 (k->range & SCENE_R_HI_OPEN) ? ")" : "]");
+    else if (k->range & SCENE_R_LO)
+        snprintf(buf, len, "%s %g", (k->range & SCENE_R_LO_OPEN) ? ">" : ">=", k->lo);
+    else
+        snprintf(buf, len, "%s %g", (k->range & SCENE_R_HI_OPEN) ? "<" : "<=", k->hi);
+}
+
+static int check_number(vctx *v, const scene_key *k, const char *path, const cJSON *n)
+{
     if (!cJSON_IsNumber(n))
         return fail(v, path, "must be a number");
-    if (!isfinite(n->valuedouble))
-        return fail(v, path, "must be finite (got %g)", n->valuedouble);
-    *out = n->valuedouble;
+    double x = n->valuedouble;
+    if (!isfinite(x))
+        return fail(v, path, "must be finite (got %g)", x);
+    if (k->type == SCENE_T_INTEGER && x != floor(x))
+        return fail(v, path, "must be a whole number (got %.17g)", x);
+    if (!range_ok(k, x)) {
+        char r[96];
+        range_text(k, r, sizeof r);
+        return fail(v, path, "must be %s (got %.17g)", r, x);
+    }
     return 0;
 }
 
-static int get_pos(vctx *v, const cJSON *t, const char *path, double *out)
+static int check_choice(vctx *v, const char *path, const char *const *choices, const char *s,
+                        const char *what)
 {
-    if (get_num(v, t, path, out))
-        return -1;
-    if (!(*out > 0.0))
-        return fail(v, path, "must be > 0 (got %g)", *out);
-    return 0;
-}
-
-static int get_nonneg(vctx *v, const cJSON *t, const char *path, double *out)
-{
-    if (get_num(v, t, path, out))
-        return -1;
-    if (*out < 0.0)
-        return fail(v, path, "must be >= 0 (got %g)", *out);
-    return 0;
-}
-
-static int get_int(vctx *v, const cJSON *t, const char *path, long lo, long hi, long *out)
-{
-    double x;
-    if (get_num(v, t, path, &x))
-        return -1;
-    if (x != floor(x))
-        return fail(v, path, "must be an integer (got %g)", x);
-    if (x < (double)lo || x > (double)hi)
-        return fail(v, path, "must be in [%ld, %ld] (got %g)", lo, hi, x);
-    *out = (long)x;
-    return 0;
-}
-
-static int get_str(vctx *v, const cJSON *t, const char *path, const char *const *choices,
-                   int *index)
-{
-    const cJSON *n = get_path(t, path);
-    if (!n)
-        return fail(v, path, "missing");
-    if (!cJSON_IsString(n))
-        return fail(v, path, "must be a string");
-    for (int i = 0; choices[i]; i++)
-        if (!strcmp(n->valuestring, choices[i])) {
-            *index = i;
-            return 0;
-        }
-    char list[160] = "";
+    if (!choices || choice_index(choices, s) >= 0)
+        return 0;
+    char list[200] = "";
     for (int i = 0; choices[i]; i++) {
         strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
         strncat(list, choices[i], sizeof list - strlen(list) - 1);
     }
-    return fail(v, path, "unknown value \"%s\" (one of: %s)", n->valuestring, list);
+    return fail(v, path, "unknown %s \"%s\" (one of: %s)", what, s, list);
 }
 
-static int get_bool(vctx *v, const cJSON *t, const char *path, int *out)
+/* The value at one key: type, range, choices. */
+static int check_value(vctx *v, const scene_key *k, const cJSON *n, int beam)
 {
-    const cJSON *n = get_path(t, path);
-    if (!n)
-        return fail(v, path, "missing");
-    if (!cJSON_IsBool(n))
-        return fail(v, path, "must be true or false");
-    *out = cJSON_IsTrue(n) ? 1 : 0;
+    const char *path = k->path;
+    switch (k->type) {
+    case SCENE_T_OBJECT:
+        return cJSON_IsObject(n) ? 0 : fail(v, path, "must be an object");
+    case SCENE_T_NUMBER:
+    case SCENE_T_INTEGER:
+        return check_number(v, k, path, n);
+    case SCENE_T_BOOL:
+        return cJSON_IsBool(n) ? 0 : fail(v, path, "must be true or false");
+    case SCENE_T_STRING:
+        if (!cJSON_IsString(n))
+            return fail(v, path, "must be a string");
+        return check_choice(v, path, k->choices, n->valuestring, "value");
+    case SCENE_T_NUMBERS: {
+        if (!cJSON_IsArray(n) || cJSON_GetArraySize(n) < 1)
+            return fail(v, path, "must be a non-empty array of numbers");
+        int i = 0;
+        for (const cJSON *e = n->child; e; e = e->next, i++) {
+            char p[300];
+            snprintf(p, sizeof p, "%s[%d]", path, i);
+            if (check_number(v, k, p, e))
+                return -1;
+        }
+        return 0;
+    }
+    case SCENE_T_NAMES: {
+        if (!cJSON_IsArray(n))
+            return fail(v, path, "must be an array of names");
+        const char *const *names = beam && k->choices2 ? k->choices2 : k->choices;
+        int i = 0;
+        for (const cJSON *e = n->child; e; e = e->next, i++) {
+            char p[300];
+            snprintf(p, sizeof p, "%s[%d]", path, i);
+            if (!cJSON_IsString(e))
+                return fail(v, p, "must be a string");
+            if (check_choice(v, p, names, e->valuestring, beam ? "beam output" : "output"))
+                return -1;
+            for (const cJSON *f = n->child; f != e; f = f->next)
+                if (!strcmp(f->valuestring, e->valuestring))
+                    return fail(v, p, "\"%s\" named twice", e->valuestring);
+        }
+        return 0;
+    }
+    }
     return 0;
 }
 
-static const char *const units_names[] = { "dimensionless", "si", NULL };
-static const char *const model_names[] = { "links", "beam", NULL };
-static const char *const law_names[] = { "uniform", "tanh-secant", "tanh-tangent", "hinge", NULL };
-static const char *const method_names[] = { "events", "penalty", NULL };
-static const char *const coef_names[] = { "slender", "ratio", NULL };
-static const char *const profile_names[] = { "sine", NULL };
-static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
+/* The value of a key in a checked tree, or its default for the model (NAN: neither). */
+static double num(const cJSON *t, const char *path, int beam)
+{
+    const cJSON *n = get_path(t, path);
+    if (cJSON_IsNumber(n))
+        return n->valuedouble;
+    if (cJSON_IsBool(n))
+        return cJSON_IsTrue(n) ? 1.0 : 0.0;
+    const scene_key *k = scene_schema_find(path);
+    const scene_default *d = beam ? &k->dflt_beam : &k->dflt_links;
+    return d->has ? d->number : NAN;
+}
+
+/* ---- validation ---- */
+
+/* The filament's link lengths: link_lengths, or links equal parts of length. Fills h (n
+ * entries, NULL: count only) and returns the count. */
+static size_t link_lengths(const cJSON *t, double *h)
+{
+    const cJSON *ll = get_path(t, "filament.link_lengths");
+    if (ll) {
+        size_t k = 0;
+        for (const cJSON *e = ll->child; e; e = e->next, k++)
+            if (h)
+                h[k] = e->valuedouble;
+        return k;
+    }
+    size_t n = (size_t)num(t, "filament.links", 0);
+    for (size_t k = 0; h && k < n; k++)
+        h[k] = num(t, "filament.length", 0) / (double)n;
+    return n;
+}
+
+/* Checks between keys, after every key's own. */
+static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *info)
+{
+    int beam = (ctx & SCENE_C_BEAM) != 0;
+    if (beam) {
+        if (ctx & SCENE_C_SI)
+            return fail(v, "units", "the beam model is dimensionless only");
+        if (ctx & SCENE_C_HINGE)
+            return fail(v, "filament.stiffness.law",
+                        "\"hinge\" is a links law (the beam model has no joint stops)");
+        if ((ctx & SCENE_C_UNIFORM) && !(num(t, "filament.stiffness.E", 1) > 0.0))
+            return fail(v, "filament.stiffness.E",
+                        "must be > 0 in the beam model (a free hinge has no beam dynamics)");
+        double order = num(t, "filament.order", 1), grid = num(t, "filament.grid", 1);
+        if (order != 2.0 && order != 4.0)
+            return fail(v, "filament.order", "must be 2 or 4 (got %g)", order);
+        if (order == 4.0 && grid < 12.0)
+            return fail(v, "filament.grid", "must be >= 12 for order 4 (got %g)", grid);
+    }
+
+    /* required keys: those that apply and have no default */
+    static const char *const required[] = { "filament.stiffness.E_L",  "filament.stiffness.E_R",
+                                            "filament.limits.min_deg", "filament.limits.max_deg",
+                                            "filament.radius",         "fluid.viscosity" };
+    for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
+        const scene_key *k = scene_schema_find(required[i]);
+        if (scene_schema_applies(k, ctx) && !get_path(t, required[i]))
+            return fail(v, required[i], "missing (required here)");
+    }
+
+    /* the law */
+    if (ctx & (SCENE_C_SECANT | SCENE_C_TANGENT)) {
+        double eL = num(t, "filament.stiffness.E_L", beam),
+               eR = num(t, "filament.stiffness.E_R", beam);
+        if (eL < eR)
+            return fail(v, "filament.stiffness.E_L", "must be >= E_R (got %g < %g)", eL, eR);
+        info->secant_ill_posed = (ctx & SCENE_C_SECANT) && eL / eR > FIL_LAW_SECANT_RATIO_LIMIT;
+    }
+    if ((ctx & SCENE_C_HINGE) && (ctx & SCENE_C_NOLIMITS))
+        return fail(v, "filament.limits", "required by law \"hinge\"");
+
+    if (beam)
+        return 0;
+
+    /* geometry: link_lengths beside links or length must agree with them */
+    const cJSON *ll = get_path(t, "filament.link_lengths");
+    if (ll) {
+        size_t n = (size_t)cJSON_GetArraySize(ll);
+        const cJSON *nl = get_path(t, "filament.links"), *len = get_path(t, "filament.length");
+        double sum = 0.0;
+        for (const cJSON *e = ll->child; e; e = e->next)
+            sum += e->valuedouble;
+        if (nl && nl->valuedouble != (double)n)
+            return fail(v, "filament.links",
+                        "disagrees with filament.link_lengths (%g links given, %zu lengths)",
+                        nl->valuedouble, n);
+        if (len && fabs(len->valuedouble - sum) > 1e-12 * sum)
+            return fail(v, "filament.length",
+                        "disagrees with filament.link_lengths (length %.17g, lengths sum to "
+                        "%.17g)",
+                        len->valuedouble, sum);
+    }
+
+    /* slender-body drag needs thin links: C_T = 2 pi mu / (ln(2 h / a) - 1/2) turns negative
+     * at h / a = 0.82 and the theory itself needs h >> a; we ask h / a >= 5 */
+    if (ctx & SCENE_C_SI) {
+        double a = num(t, "filament.radius", 0);
+        size_t n = link_lengths(t, NULL);
+        for (size_t k = 0; k < n && n <= 1000000; k++) {
+            double hk;
+            if (ll) {
+                const cJSON *e = cJSON_GetArrayItem(ll, (int)k);
+                hk = e->valuedouble;
+            } else {
+                hk = num(t, "filament.length", 0) / (double)n;
+            }
+            if (hk < 5.0 * a)
+                return fail(v, "filament.radius",
+                            "%g m is not small against link %zu (%g m long): slender-body drag "
+                            "needs every link at least 5 radii long",
+                            a, k + 1, hk);
+            if (!ll)
+                break; /* equal links: one check */
+        }
+    }
+
+    /* joint stops: the straight start must be allowed, and the event tolerance small */
+    if (!(ctx & SCENE_C_NOLIMITS)) {
+        double lo = num(t, "filament.limits.min_deg", 0), hi = num(t, "filament.limits.max_deg", 0);
+        if (!(lo < hi))
+            return fail(v, "filament.limits.max_deg", "must be > min_deg (got %g <= %g)", hi, lo);
+        if (lo > 0.0 || hi < 0.0)
+            return fail(v, lo > 0.0 ? "filament.limits.min_deg" : "filament.limits.max_deg",
+                        "the joints start straight (0 deg), which [%g, %g] deg excludes", lo, hi);
+        if (ctx & SCENE_C_EVENTS) {
+            double tol = num(t, "filament.limits.tol", 0);
+            double span = (hi - lo) * SCENE_PI / 180.0;
+            if (tol > 1e-3 * span)
+                return fail(v, "filament.limits.tol",
+                            "must be small against the stop range (at most 1e-3 of %g rad; got "
+                            "%g)",
+                            span, tol);
+        }
+    }
+    return 0;
+}
+
+/* Output names of a checked tree as scene_info bits (links) or beam bits (beam). */
+static unsigned output_bits(const cJSON *t, int beam)
+{
+    const scene_key *k = scene_schema_find("outputs");
+    const char *const *names = beam ? k->choices2 : k->choices;
+    unsigned bits = 0;
+    const cJSON *outs = get_path(t, "outputs");
+    for (const cJSON *e = outs ? outs->child : NULL; e; e = e->next) {
+        int i = cJSON_IsString(e) ? choice_index(names, e->valuestring) : -1;
+        if (i >= 0)
+            bits |= 1u << i;
+    }
+    return bits;
+}
 
 int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err, size_t errlen)
 {
     vctx v = { name, err, errlen };
-    vctx *V = &v;
-    int k;
-    double x, y;
-    long n;
     memset(info, 0, sizeof *info);
     if (!cJSON_IsObject(t))
-        return fail(V, "(top)", "must be an object");
-    if (get_str(V, t, "model", model_names, &k))
-        return -1;
-    info->model = (scene_model_kind)k;
-    if (check_keys(V, t, "", info->model == SCENE_MODEL_BEAM))
-        return -1;
-    if (get_str(V, t, "units", units_names, &k))
-        return -1;
-    info->si = k == 1;
-    const cJSON *nm = get_path(t, "name");
-    if (nm && !cJSON_IsString(nm))
-        return fail(V, "name", "must be a string");
-
-    /* filament geometry */
-    if (get_int(V, t, "filament.links", 1, 1000000, &n) || get_pos(V, t, "filament.length", &x))
-        return -1;
-    const cJSON *ll = get_path(t, "filament.link_lengths");
-    if (ll) {
-        if (!cJSON_IsArray(ll) || cJSON_GetArraySize(ll) < 1)
-            return fail(V, "filament.link_lengths", "must be a non-empty array of lengths");
-        int i = 0;
-        for (const cJSON *e = ll->child; e; e = e->next, i++) {
-            char p[64];
-            snprintf(p, sizeof p, "filament.link_lengths[%d]", i);
-            if (!cJSON_IsNumber(e))
-                return fail(V, p, "must be a number");
-            if (!isfinite(e->valuedouble) || !(e->valuedouble > 0.0))
-                return fail(V, p, "must be a length > 0 (got %g)", e->valuedouble);
-        }
-    }
-    if (info->si && get_pos(V, t, "filament.radius", &x))
-        return -1;
-
-    /* stiffness law */
-    if (get_str(V, t, "filament.stiffness.law", law_names, &k))
-        return -1;
-    int law = k;
-    if (get_pos(V, t, "filament.stiffness.eps", &x))
-        return -1;
-    if (law == 0 || law == 3) {
-        if (get_nonneg(V, t, "filament.stiffness.E", &x))
-            return -1;
-    } else {
-        double eL, eR;
-        if (get_pos(V, t, "filament.stiffness.E_R", &eR) ||
-            get_pos(V, t, "filament.stiffness.E_L", &eL))
-            return -1;
-        if (eL < eR)
-            return fail(V, "filament.stiffness.E_L", "must be >= E_R (got %g < %g)", eL, eR);
-        info->secant_ill_posed = law == 1 && eL / eR > FIL_LAW_SECANT_RATIO_LIMIT;
-    }
-
-    /* joint limits */
-    const cJSON *lim = get_path(t, "filament.limits");
-    if (law == 3 && !lim)
-        return fail(V, "filament.limits", "required by law \"hinge\"");
-    if (lim) {
-        if (!cJSON_IsObject(lim))
-            return fail(V, "filament.limits", "must be an object");
-        if (get_num(V, t, "filament.limits.min_deg", &x) ||
-            get_num(V, t, "filament.limits.max_deg", &y))
-            return -1;
-        if (!(x < y))
-            return fail(V, "filament.limits.max_deg", "must be > min_deg (got %g <= %g)", y, x);
-        if (x < -180.0 || y > 180.0)
-            return fail(V, x < -180.0 ? "filament.limits.min_deg" : "filament.limits.max_deg",
-                        "must be within [-180, 180] (got %g)", x < -180.0 ? x : y);
-        if (get_path(t, "filament.limits.method") &&
-            get_str(V, t, "filament.limits.method", method_names, &k))
-            return -1;
-        if (get_path(t, "filament.limits.stiffness") &&
-            get_pos(V, t, "filament.limits.stiffness", &x))
-            return -1;
-        if (get_path(t, "filament.limits.tol") && get_pos(V, t, "filament.limits.tol", &x))
+        return fail(&v, "(top)", "must be an object");
+    /* the selectors' own values first: the context is made of them */
+    static const char *const selectors[] = { "model",
+                                             "units",
+                                             "filament.stiffness.law",
+                                             "filament.limits.method",
+                                             "fluid.coefficients",
+                                             "solver.linear" };
+    for (size_t i = 0; i < sizeof selectors / sizeof selectors[0]; i++) {
+        const cJSON *n = get_path(t, selectors[i]);
+        if (n && check_value(&v, scene_schema_find(selectors[i]), n, 0))
             return -1;
     }
-
-    /* fluid */
-    if (get_pos(V, t, "fluid.drag_ratio", &x) || get_pos(V, t, "fluid.c_n", &x))
+    unsigned ctx = context_of(t);
+    int beam = (ctx & SCENE_C_BEAM) != 0;
+    if (check_keys(&v, t, "", ctx))
         return -1;
-    if (info->si) {
-        if (get_pos(V, t, "fluid.viscosity", &x))
+    for (unsigned i = 0; i < scene_schema_count; i++) {
+        const scene_key *k = &scene_schema[i];
+        const cJSON *n = get_path(t, k->path);
+        if (n && check_value(&v, k, n, beam))
             return -1;
-        if (get_path(t, "fluid.coefficients") &&
-            get_str(V, t, "fluid.coefficients", coef_names, &k))
-            return -1;
     }
-    if (get_path(t, "fluid.density") && get_pos(V, t, "fluid.density", &x))
+    if (check_relations(&v, t, ctx, info))
         return -1;
-
-    /* actuation */
-    if (get_str(V, t, "actuation.profile", profile_names, &k) ||
-        get_nonneg(V, t, "actuation.amplitude", &x) || get_pos(V, t, "actuation.period", &x) ||
-        get_num(V, t, "actuation.phase", &x) || get_num(V, t, "actuation.centre", &x) ||
-        get_nonneg(V, t, "actuation.ramp_periods", &x))
-        return -1;
-    /* finite is not enough: the drive's angle and rate A 2 pi / T must stay representable
-     * (a denormal period makes 2 pi / T infinite, a huge amplitude overflows the drag), and
-     * sin of a huge phase has no digits left. Bounds far beyond any cilium drive. */
-    {
-        double A = get_path(t, "actuation.amplitude")->valuedouble;
-        double T = get_path(t, "actuation.period")->valuedouble;
-        double ph = get_path(t, "actuation.phase")->valuedouble;
-        double c0 = get_path(t, "actuation.centre")->valuedouble;
-        if (A > 1e3)
-            return fail(V, "actuation.amplitude", "must be <= 1000 rad (got %g)", A);
-        if (T < 1e-9 || T > 1e9)
-            return fail(V, "actuation.period", "must be within [1e-9, 1e9] (got %g)", T);
-        if (fabs(ph) > 1e3)
-            return fail(V, "actuation.phase", "must be within [-1000, 1000] rad (got %g)", ph);
-        if (fabs(c0) > 1e3)
-            return fail(V, "actuation.centre", "must be within [-1000, 1000] rad (got %g)", c0);
-    }
-
-    /* solver */
-    if (get_pos(V, t, "solver.rtol", &x) || get_pos(V, t, "solver.atol", &x) ||
-        get_str(V, t, "solver.linear", linear_names, &k) ||
-        get_int(V, t, "solver.bandwidth", 0, 1000000, &n) ||
-        get_int(V, t, "solver.max_steps", 1, 1000000000, &n) || get_nonneg(V, t, "solver.hmax", &x))
-        return -1;
-
-    /* run */
-    if (get_pos(V, t, "run.periods", &x) ||
-        get_int(V, t, "run.samples_per_period", 1, 1000000, &n) ||
-        get_bool(V, t, "run.until_periodic", &k) || get_pos(V, t, "run.periodic_tol", &x))
-        return -1;
-
-    /* outputs (a beam scene's are the beam solver's: beam_params_from_json checks them) */
-    const cJSON *outs = get_path(t, "outputs");
-    if (!cJSON_IsArray(outs))
-        return fail(V, "outputs", "must be an array of names");
-    if (info->model == SCENE_MODEL_BEAM)
-        return 0;
-    int i = 0;
-    for (const cJSON *e = outs->child; e; e = e->next, i++) {
-        char p[64];
-        snprintf(p, sizeof p, "outputs[%d]", i);
-        if (!cJSON_IsString(e))
-            return fail(V, p, "must be a string");
-        int found = -1;
-        for (int j = 0; output_names[j]; j++)
-            if (!strcmp(e->valuestring, output_names[j]))
-                found = j;
-        if (found < 0)
-            return fail(V, p, "unknown output \"%s\"", e->valuestring);
-        info->outputs |= 1u << found;
-    }
+    info->model = beam ? SCENE_MODEL_BEAM : SCENE_MODEL_LINKS;
+    info->si = (ctx & SCENE_C_SI) != 0;
+    info->context = ctx;
+    info->outputs = output_bits(t, beam);
     return 0;
 }
+
+/* ---- parsing ---- */
 
 /* A key twice in one object of the file (cJSON keeps both; which one counts would depend on
  * the merge): rejected with its path. Arrays' objects are checked too. */
@@ -528,24 +510,206 @@ static int find_duplicate(vctx *v, const cJSON *obj, const char *prefix)
     return 0;
 }
 
-cJSON *scene_parse(const char *name, const char *text, const char *const *overrides,
-                   size_t n_overrides, char *err, size_t errlen)
+/* Line and column (from 1) of byte off in text. */
+static void line_col(const char *text, size_t off, long *line, long *col)
 {
-    vctx v = { name, err, errlen };
-    cJSON *file = cJSON_Parse(text);
-    if (!file) {
-        const char *at = cJSON_GetErrorPtr();
-        long off = at && at >= text ? (long)(at - text) : -1;
-        fail(&v, "(json)", "malformed JSON near byte %ld", off);
+    *line = 1;
+    *col = 1;
+    for (size_t i = 0; i < off; i++) {
+        if (text[i] == '\n') {
+            (*line)++;
+            *col = 1;
+        } else {
+            (*col)++;
+        }
+    }
+}
+
+/* Before cJSON: nesting within cJSON's limit (so its refusal is named as such) and no number
+ * that underflows to 0 or to a denormal (cJSON would read 1e-400 as 0 without a word). */
+static int prescan(vctx *v, const char *text, size_t len)
+{
+    int depth = 0, in_str = 0;
+    for (size_t i = 0; i < len; i++) {
+        char c = text[i];
+        if (in_str) {
+            if (c == '\\')
+                i++;
+            else if (c == '"')
+                in_str = 0;
+            continue;
+        }
+        if (c == '"') {
+            in_str = 1;
+        } else if (c == '[' || c == '{') {
+            if (++depth > CJSON_NESTING_LIMIT) {
+                long l, col;
+                line_col(text, i, &l, &col);
+                char where[64];
+                snprintf(where, sizeof where, "(json) line %ld, column %ld", l, col);
+                return fail(v, where, "nested deeper than %d levels (cJSON's limit)",
+                            CJSON_NESTING_LIMIT);
+            }
+        } else if (c == ']' || c == '}') {
+            depth--;
+        } else if ((c >= '0' && c <= '9') || c == '-') {
+            char num_text[64];
+            size_t n = 0;
+            while (i + n < len && n + 1 < sizeof num_text &&
+                   strchr("0123456789+-.eE", text[i + n])) {
+                num_text[n] = text[i + n];
+                n++;
+            }
+            num_text[n] = 0;
+            errno = 0;
+            double x = strtod(num_text, NULL);
+            int zero_text = 1; /* the mantissa's digits are all zero */
+            for (size_t j = 0; j < n && num_text[j] != 'e' && num_text[j] != 'E'; j++)
+                if (num_text[j] >= '1' && num_text[j] <= '9')
+                    zero_text = 0;
+            if (!zero_text && (x == 0.0 || fabs(x) < DBL_MIN)) {
+                long l, col;
+                line_col(text, i, &l, &col);
+                char where[64];
+                snprintf(where, sizeof where, "(json) line %ld, column %ld", l, col);
+                return fail(v, where, "%s underflows (below %g, the smallest normal double)",
+                            num_text, DBL_MIN);
+            }
+            i += n ? n - 1 : 0;
+        }
+    }
+    return 0;
+}
+
+/* The value of `--set key=text`, typed by the key's row. NULL with the message. "null"
+ * removes the key. */
+static cJSON *override_value(vctx *v, const scene_key *k, const char *key, const char *text,
+                             int *remove)
+{
+    *remove = !strcmp(text, "null");
+    if (*remove)
+        return NULL;
+    switch (k->type) {
+    case SCENE_T_NUMBER:
+    case SCENE_T_INTEGER: {
+        char *end;
+        errno = 0;
+        double x = strtod(text, &end);
+        if (end == text || *end)
+            fail(v, key, "--set wants a number (got \"%s\")", text);
+        else if (errno == ERANGE && fabs(x) < 1.0)
+            fail(v, key, "%s underflows (below %g, the smallest normal double)", text, DBL_MIN);
+        else
+            return cJSON_CreateNumber(x); /* inf, nan: the range checks name them */
         return NULL;
     }
-    if (!cJSON_IsObject(file)) {
-        cJSON_Delete(file);
+    case SCENE_T_BOOL:
+        if (!strcmp(text, "true") || !strcmp(text, "false"))
+            return cJSON_CreateBool(!strcmp(text, "true"));
+        fail(v, key, "--set wants true or false (got \"%s\")", text);
+        return NULL;
+    case SCENE_T_STRING: {
+        size_t n = strlen(text);
+        if (n >= 2 && text[0] == '"' && text[n - 1] == '"') {
+            cJSON *s = cJSON_CreateString(text + 1);
+            if (s)
+                s->valuestring[n - 2] = 0;
+            return s;
+        }
+        return cJSON_CreateString(text);
+    }
+    case SCENE_T_OBJECT:
+    case SCENE_T_NUMBERS:
+    case SCENE_T_NAMES: {
+        const char *end = NULL;
+        size_t n = strlen(text);
+        cJSON *j = cJSON_ParseWithLengthOpts(text, n, &end, 0);
+        while (j && end && (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r'))
+            end++;
+        if (!j || (end && *end)) {
+            cJSON_Delete(j);
+            fail(v, key, "--set wants a JSON %s (got \"%s\")",
+                 k->type == SCENE_T_OBJECT ? "object" : "array", text);
+            return NULL;
+        }
+        return j;
+    }
+    }
+    return NULL;
+}
+
+/* Fill the defaults that apply and are absent (links and length are derived from
+ * link_lengths when it is given). */
+static int fill_defaults(cJSON *t, unsigned ctx)
+{
+    int beam = (ctx & SCENE_C_BEAM) != 0;
+    int has_ll = get_path(t, "filament.link_lengths") != NULL;
+    for (unsigned i = 0; i < scene_schema_count; i++) {
+        const scene_key *k = &scene_schema[i];
+        const scene_default *d = beam ? &k->dflt_beam : &k->dflt_links;
+        if (!d->has || !scene_schema_applies(k, ctx) || get_path(t, k->path))
+            continue;
+        if (has_ll && (!strcmp(k->path, "filament.links") || !strcmp(k->path, "filament.length")))
+            continue;
+        cJSON *item;
+        switch (k->type) {
+        case SCENE_T_BOOL:
+            item = cJSON_CreateBool(d->number != 0.0);
+            break;
+        case SCENE_T_STRING:
+            item = cJSON_CreateString(d->text);
+            break;
+        case SCENE_T_NAMES:
+            item = cJSON_Parse(d->text);
+            break;
+        default:
+            item = cJSON_CreateNumber(d->number);
+            break;
+        }
+        if (!item || set_path(t, k->path, item))
+            return -1;
+    }
+    return 0;
+}
+
+cJSON *scene_parse_length(const char *name, const char *text, size_t len,
+                          const char *const *overrides, size_t n_overrides, char *err,
+                          size_t errlen)
+{
+    vctx v = { name, err, errlen };
+    if (prescan(&v, text, len))
+        return NULL;
+    const char *end = NULL;
+    cJSON *t = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!t) {
+        size_t off = end && end >= text ? (size_t)(end - text) : 0;
+        long l, c;
+        line_col(text, off, &l, &c);
+        char where[64];
+        snprintf(where, sizeof where, "(json) line %ld, column %ld", l, c);
+        fail(&v, where, "malformed JSON (byte %zu)", off);
+        return NULL;
+    }
+    size_t off = (size_t)(end - text);
+    while (off < len && strchr(" \t\r\n", text[off]) && text[off])
+        off++;
+    if (off < len) {
+        long l, c;
+        line_col(text, off, &l, &c);
+        char where[64];
+        snprintf(where, sizeof where, "(json) line %ld, column %ld", l, c);
+        fail(&v, where, "bytes after the scene's object (byte %zu%s)", off,
+             text[off] ? "" : ": a NUL");
+        cJSON_Delete(t);
+        return NULL;
+    }
+    if (!cJSON_IsObject(t)) {
+        cJSON_Delete(t);
         fail(&v, "(top)", "must be an object");
         return NULL;
     }
-    if (find_duplicate(&v, file, "")) {
-        cJSON_Delete(file);
+    if (find_duplicate(&v, t, "")) {
+        cJSON_Delete(t);
         return NULL;
     }
     /* The overrides go into the file's tree before the defaults fill what is missing, so a
@@ -556,36 +720,42 @@ cJSON *scene_parse(const char *name, const char *text, const char *const *overri
         char key[256];
         if (!eq || eq == overrides[i] || (size_t)(eq - overrides[i]) >= sizeof key) {
             fail(&v, overrides[i], "--set wants key.path=value");
-            cJSON_Delete(file);
+            cJSON_Delete(t);
             return NULL;
         }
         memcpy(key, overrides[i], (size_t)(eq - overrides[i]));
         key[eq - overrides[i]] = 0;
-        cJSON *val = parse_value(eq + 1);
-        if (!val || set_path(file, key, val)) {
-            fail(&v, key, "cannot set (value \"%s\")", eq + 1);
-            cJSON_Delete(file);
+        const scene_key *k = scene_schema_find(key);
+        if (!k) {
+            fail(&v, key, "unknown key (cilium sim --keys lists them)");
+            cJSON_Delete(t);
+            return NULL;
+        }
+        int remove;
+        cJSON *val = override_value(&v, k, key, eq + 1, &remove);
+        if ((!val && !remove) || set_path(t, key, val)) {
+            if (val || remove)
+                fail(&v, key, "cannot set (a key on the way is not an object)");
+            cJSON_Delete(t);
             return NULL;
         }
     }
-    cJSON *tree = cJSON_Parse(scene_defaults);
-    cJSON *beam =
-        wants_beam(file, overrides, n_overrides) ? cJSON_Parse(scene_beam_defaults) : NULL;
-    int bad = !tree || (beam && merge(tree, beam));
-    cJSON_Delete(beam);
-    if (bad || merge(tree, file)) {
-        cJSON_Delete(file);
-        cJSON_Delete(tree);
-        fail(&v, "(top)", "out of memory");
-        return NULL;
-    }
-    cJSON_Delete(file);
+    /* Keys the scene names must apply to it; then the defaults of those that apply. */
     scene_info info;
-    if (scene_validate(name, tree, &info, err, errlen)) {
-        cJSON_Delete(tree);
+    if (scene_validate(name, t, &info, err, errlen) || fill_defaults(t, info.context) ||
+        scene_validate(name, t, &info, err, errlen)) {
+        if (!err[0])
+            fail(&v, "(top)", "out of memory");
+        cJSON_Delete(t);
         return NULL;
     }
-    return tree;
+    return t;
+}
+
+cJSON *scene_parse(const char *name, const char *text, const char *const *overrides,
+                   size_t n_overrides, char *err, size_t errlen)
+{
+    return scene_parse_length(name, text, strlen(text), overrides, n_overrides, err, errlen);
 }
 
 cJSON *scene_load(const char *path, const char *const *overrides, size_t n_overrides, char *err,
@@ -596,128 +766,159 @@ cJSON *scene_load(const char *path, const char *const *overrides, size_t n_overr
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
-    size_t cap = 4096, len = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        size_t r = fread(buf + len, 1, cap - len - 1, f);
-        len += r;
-        if (len + 1 < cap)
-            break;
-        char *nb = realloc(buf, cap *= 2);
-        if (!nb)
-            free(buf);
-        buf = nb;
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        snprintf(err, errlen, "%s: is a directory, not a scene file", path);
+        return NULL;
     }
+    /* read at most the bound and one byte more, whatever the file claims (/dev/zero) */
+    char *buf = malloc(SCENE_MAX_BYTES + 1);
+    size_t len = buf ? fread(buf, 1, SCENE_MAX_BYTES + 1, f) : 0;
+    int rerr = ferror(f);
     fclose(f);
     if (!buf) {
         snprintf(err, errlen, "%s: out of memory", path);
         return NULL;
     }
-    buf[len] = 0;
-    cJSON *t = scene_parse(path, buf, overrides, n_overrides, err, errlen);
+    if (rerr) {
+        free(buf);
+        snprintf(err, errlen, "%s: cannot read", path);
+        return NULL;
+    }
+    if (len > SCENE_MAX_BYTES) {
+        free(buf);
+        snprintf(err, errlen, "%s: larger than %d bytes: not a scene file", path, SCENE_MAX_BYTES);
+        return NULL;
+    }
+    cJSON *t = scene_parse_length(path, buf, len, overrides, n_overrides, err, errlen);
     free(buf);
     return t;
 }
 
-static double num(const cJSON *t, const char *path, double dflt)
+/* ---- building the models ---- */
+
+static const char *str(const cJSON *t, const char *path, int beam)
 {
-    const cJSON *n = get_path(t, path);
-    return n && cJSON_IsNumber(n) ? n->valuedouble : dflt;
+    return selector(t, path, beam);
 }
 
-static const char *str(const cJSON *t, const char *path, const char *dflt)
+static fil_law law_of(const cJSON *t, int beam)
 {
-    const cJSON *n = get_path(t, path);
-    return n && cJSON_IsString(n) ? n->valuestring : dflt;
+    const char *law = str(t, "filament.stiffness.law", beam);
+    fil_law fl;
+    memset(&fl, 0, sizeof fl);
+    fl.kind = !strcmp(law, "tanh-secant")    ? FIL_LAW_TANH_SECANT
+              : !strcmp(law, "tanh-tangent") ? FIL_LAW_TANH_TANGENT
+                                             : FIL_LAW_UNIFORM; /* uniform, hinge */
+    if (fl.kind == FIL_LAW_UNIFORM) {
+        fl.E = num(t, "filament.stiffness.E", beam);
+        fl.eps = scene_schema_default("filament.stiffness.eps", beam); /* unused: valid */
+    } else {
+        fl.E_L = num(t, "filament.stiffness.E_L", beam);
+        fl.E_R = num(t, "filament.stiffness.E_R", beam);
+        fl.eps = num(t, "filament.stiffness.eps", beam);
+    }
+    return fl;
 }
 
 int scene_build(const cJSON *t, sim_model *m, scene_info *info)
 {
     char err[8];
-    if (scene_validate("", t, info, err, sizeof err))
+    if (scene_validate("", t, info, err, sizeof err) || info->model != SCENE_MODEL_LINKS)
         return -1;
-    const cJSON *ll = get_path(t, "filament.link_lengths");
-    size_t N = ll ? (size_t)cJSON_GetArraySize(ll) : (size_t)num(t, "filament.links", 1);
+    size_t N = link_lengths(t, NULL);
     if (sim_model_init(m, N))
         return -1;
-    double L = num(t, "filament.length", 1.0);
-    size_t k = 0;
-    if (ll)
-        for (const cJSON *e = ll->child; e; e = e->next)
-            m->h[k++] = e->valuedouble;
-    else
-        for (k = 0; k < N; k++)
-            m->h[k] = L / (double)N;
+    link_lengths(t, m->h);
 
-    /* drag: dimensionless c_n and ratio; SI slender-body coefficients per link (MODEL.md 2) */
-    double ratio = num(t, "fluid.drag_ratio", 2.0);
-    for (k = 0; k < N; k++) {
+    /* drag: dimensionless c_n and ratio; SI slender-body coefficients per link (docs/model.md) */
+    for (size_t k = 0; k < N; k++) {
         if (info->si) {
-            double mu = num(t, "fluid.viscosity", 1.0), a = num(t, "filament.radius", 1e-3);
+            double mu = num(t, "fluid.viscosity", 0), a = num(t, "filament.radius", 0);
             double lg = log(2.0 * m->h[k] / a);
             m->c_n[k] = 4.0 * SCENE_PI * mu / (lg + 0.5);
-            if (!strcmp(str(t, "fluid.coefficients", "slender"), "slender"))
+            if (info->context & SCENE_C_SLENDER)
                 m->c_t[k] = 2.0 * SCENE_PI * mu / (lg - 0.5);
             else
-                m->c_t[k] = m->c_n[k] / ratio;
+                m->c_t[k] = m->c_n[k] / num(t, "fluid.drag_ratio", 0);
         } else {
-            m->c_n[k] = num(t, "fluid.c_n", 1.0);
-            m->c_t[k] = m->c_n[k] / ratio;
+            m->c_n[k] = num(t, "fluid.c_n", 0);
+            m->c_t[k] = m->c_n[k] / num(t, "fluid.drag_ratio", 0);
         }
     }
+    m->fil.law = law_of(t, 0);
 
-    /* law */
-    const char *law = str(t, "filament.stiffness.law", "uniform");
-    fil_law *fl = &m->fil.law;
-    fl->eps = num(t, "filament.stiffness.eps", 0.1);
-    fl->E = num(t, "filament.stiffness.E", 0.0);
-    fl->E_L = num(t, "filament.stiffness.E_L", 0.0);
-    fl->E_R = num(t, "filament.stiffness.E_R", 0.0);
-    if (!strcmp(law, "tanh-secant"))
-        fl->kind = FIL_LAW_TANH_SECANT;
-    else if (!strcmp(law, "tanh-tangent"))
-        fl->kind = FIL_LAW_TANH_TANGENT;
-    else
-        fl->kind = FIL_LAW_UNIFORM; /* uniform, hinge (uniform inside the range) */
+    /* actuation */
+    m->drive.amplitude = num(t, "actuation.amplitude", 0);
+    m->drive.period = num(t, "actuation.period", 0);
+    m->drive.phase = num(t, "actuation.phase", 0);
+    m->drive.centre = num(t, "actuation.centre", 0);
+    m->drive.ramp_periods = num(t, "actuation.ramp_periods", 0);
 
     /* limits */
-    if (get_path(t, "filament.limits")) {
-        const char *meth = str(t, "filament.limits.method", "events");
-        m->fil.limits = !strcmp(meth, "penalty") ? FIL_LIMITS_PENALTY : FIL_LIMITS_EVENTS;
-        m->fil.alpha_min = num(t, "filament.limits.min_deg", 0.0) * SCENE_PI / 180.0;
-        m->fil.alpha_max = num(t, "filament.limits.max_deg", 90.0) * SCENE_PI / 180.0;
-        m->event_tol = num(t, "filament.limits.tol", 1e-9);
-        /* default penalty stiffness: 1e4 times the drag torque scale c_n L^3 of the filament
-         * per unit rate (a moment per rad) */
-        double Ltot = 0.0;
-        for (k = 0; k < N; k++)
-            Ltot += m->h[k];
-        double scale = m->c_n[0] * Ltot * Ltot * Ltot / m->drive.period;
-        m->fil.k_pen = num(t, "filament.limits.stiffness", 1e4 * scale);
+    if (!(info->context & SCENE_C_NOLIMITS)) {
+        m->fil.limits = (info->context & SCENE_C_PENALTY) ? FIL_LIMITS_PENALTY : FIL_LIMITS_EVENTS;
+        m->fil.alpha_min = num(t, "filament.limits.min_deg", 0) * SCENE_PI / 180.0;
+        m->fil.alpha_max = num(t, "filament.limits.max_deg", 0) * SCENE_PI / 180.0;
+        if (info->context & SCENE_C_EVENTS)
+            m->event_tol = num(t, "filament.limits.tol", 0);
+        if (info->context & SCENE_C_PENALTY) {
+            /* default penalty stiffness: 1e4 times the drag torque scale c_n L^3 / T of the
+             * filament (a moment per rad) */
+            double Ltot = 0.0;
+            for (size_t k = 0; k < N; k++)
+                Ltot += m->h[k];
+            const cJSON *ks = get_path(t, "filament.limits.stiffness");
+            m->fil.k_pen =
+                ks ? ks->valuedouble : 1e4 * m->c_n[0] * Ltot * Ltot * Ltot / m->drive.period;
+        }
     }
     fil_model_prepare(&m->fil);
 
-    /* actuation */
-    m->drive.amplitude = num(t, "actuation.amplitude", 0.0);
-    m->drive.period = num(t, "actuation.period", 2 * SCENE_PI);
-    m->drive.phase = num(t, "actuation.phase", 0.0);
-    m->drive.centre = num(t, "actuation.centre", 0.0);
-    m->drive.ramp_periods = num(t, "actuation.ramp_periods", 0.0);
-
     /* solver, run */
-    m->rtol = num(t, "solver.rtol", 1e-8);
-    m->atol = num(t, "solver.atol", 1e-10);
-    const char *lin = str(t, "solver.linear", "auto");
+    m->rtol = num(t, "solver.rtol", 0);
+    m->atol = num(t, "solver.atol", 0);
+    const char *lin = str(t, "solver.linear", 0);
     m->linsol = !strcmp(lin, "band")      ? SIM_LINSOL_BAND
                 : !strcmp(lin, "dense")   ? SIM_LINSOL_DENSE
                 : !strcmp(lin, "elastic") ? SIM_LINSOL_ELASTIC
                                           : SIM_LINSOL_AUTO;
-    m->bandwidth = (int)num(t, "solver.bandwidth", 2);
-    m->max_steps = (long)num(t, "solver.max_steps", 100000);
-    m->hmax = num(t, "solver.hmax", 0.0);
-    m->periods = num(t, "run.periods", 10);
-    m->samples_per_period = (int)num(t, "run.samples_per_period", 200);
-    m->until_periodic = cJSON_IsTrue(get_path(t, "run.until_periodic"));
-    m->periodic_tol = num(t, "run.periodic_tol", 1e-6);
+    if (m->linsol == SIM_LINSOL_BAND)
+        m->bandwidth = (int)num(t, "solver.bandwidth", 0);
+    m->max_steps = (long)num(t, "solver.max_steps", 0);
+    m->hmax = num(t, "solver.hmax", 0);
+    m->periods = num(t, "run.periods", 0);
+    m->samples_per_period = (int)num(t, "run.samples_per_period", 0);
+    m->until_periodic = num(t, "run.until_periodic", 0) != 0.0;
+    m->periodic_tol = num(t, "run.periodic_tol", 0);
     return 0;
+}
+
+int scene_build_beam(const cJSON *t, beam_params *p, char *err, size_t errlen)
+{
+    scene_info info;
+    if (scene_validate("scene", t, &info, err, errlen))
+        return -1;
+    if (info.model != SCENE_MODEL_BEAM) {
+        snprintf(err, errlen, "model: must be \"beam\" for the beam solver");
+        return -1;
+    }
+    beam_params_default(p);
+    p->grid = (size_t)num(t, "filament.grid", 1);
+    p->order = (int)num(t, "filament.order", 1);
+    p->law = law_of(t, 1);
+    p->amplitude = num(t, "actuation.amplitude", 1);
+    p->period = num(t, "actuation.period", 1);
+    p->rtol = num(t, "solver.rtol", 1);
+    p->atol = num(t, "solver.atol", 1);
+    p->jacobian_every = (int)num(t, "solver.jacobian_every", 1);
+    p->max_steps = (long)num(t, "solver.max_steps", 1);
+    p->periods = (int)num(t, "run.periods", 1);
+    p->samples_per_period = (int)num(t, "run.samples_per_period", 1);
+    p->until_periodic = num(t, "run.until_periodic", 1) != 0.0;
+    p->periodic_tol = num(t, "run.periodic_tol", 1);
+    /* the schema's beam output names are in the order of the BEAM_OUT_ bits */
+    p->outputs = info.outputs;
+    return beam_params_check(p, err, errlen);
 }

@@ -1,27 +1,28 @@
-/* scene.h: scene files (DESIGN.md section 4): cJSON trees merged as defaults, then the file's
- * values, then `--set key.path=value` overrides, then one validation that names the offending
- * key path; and the sim_model built from a valid "links" scene.
- *
- * Keys (defaults in scene.c, documented in README "## Simulator"): units, model, name,
- * filament {links, length, link_lengths, radius, stiffness {law, E, E_L, E_R, eps},
- * limits {min_deg, max_deg, method, stiffness, tol}}, fluid {drag_ratio, c_n, viscosity,
- * coefficients}, actuation {profile, amplitude, period, phase, centre, ramp_periods},
- * solver {rtol, atol, linear, bandwidth, max_steps, hmax}, run {periods, samples_per_period,
- * until_periodic, periodic_tol}, outputs [...]. Beam-only keys (filament.grid, filament.order,
- * any key under "beam") are accepted and left in the tree when model is "beam".
+/* scene.h: scene files (docs/scenes.md): a JSON object whose keys are the rows of one table
+ * (scene_schema.h). Loading parses the file (at most SCENE_MAX_BYTES, nothing after the
+ * object), applies `--set key.path=value` overrides typed by their rows, rejects every key the
+ * scene's model, units, law, limits or drag do not use, fills the defaults of the keys that
+ * apply, and validates every value and the relations between them, naming the key path of
+ * the first fault. The tree that comes back is the effective scene: it holds exactly the keys
+ * the run uses, and loading it again gives the same models (summary.json echoes it).
  *
  * Contract: the caller owns the cJSON tree (cJSON_Delete) and the sim_model
  * (sim_model_free); errors are returned as messages "FILE: key.path: what (got ...)" in a
- * caller buffer; nothing is printed. */
+ * caller buffer; nothing is printed; no global state (cJSON's error pointer is not used, so
+ * scenes may be parsed from several threads). */
 #ifndef CILIUM_SCENE_H
 #define CILIUM_SCENE_H
 
+#include "beam.h"
 #include "sim.h"
 
 #include <cjson/cJSON.h>
 #include <stddef.h>
 
-/* Outputs a scene may ask for (bit flags). */
+/* The largest scene file read. */
+#define SCENE_MAX_BYTES (1 << 20)
+
+/* Outputs a links scene may ask for (bit flags, in the order of the schema's names). */
 enum {
     SCENE_OUT_TIP = 1 << 0,
     SCENE_OUT_SHAPE = 1 << 1,
@@ -36,30 +37,38 @@ typedef enum { SCENE_MODEL_LINKS = 0, SCENE_MODEL_BEAM = 1 } scene_model_kind;
 
 typedef struct {
     scene_model_kind model;
-    int si; /* units "si" */
-    unsigned outputs;
+    int si;               /* units "si" */
+    unsigned context;     /* SCENE_C_* bits (scene_schema.h): model, units, law, limits, drag */
+    unsigned outputs;     /* SCENE_OUT_* (links) or BEAM_OUT_* (beam) */
     int secant_ill_posed; /* tanh-secant with E_L/E_R above FIL_LAW_SECANT_RATIO_LIMIT */
 } scene_info;
 
-/* Read FILE, merge over the defaults, apply the overrides ("key.path=value"; value a number,
- * true/false, null, a JSON array/object, else a string), validate. Returns the tree, or NULL
- * with the message in err. name is used in messages (usually the path). */
+/* Read FILE, apply the overrides ("key.path=value", typed by the key: a number, true/false,
+ * a string, a JSON array or object; "null" removes the key), fill the defaults, validate.
+ * Returns the tree, or NULL with the message in err. */
 cJSON *scene_load(const char *path, const char *const *overrides, size_t n_overrides, char *err,
                   size_t errlen);
 
-/* Same from a JSON text (tests). */
+/* Same from a JSON text of len bytes (name is used in messages), or a NUL-terminated one. */
+cJSON *scene_parse_length(const char *name, const char *text, size_t len,
+                          const char *const *overrides, size_t n_overrides, char *err,
+                          size_t errlen);
 cJSON *scene_parse(const char *name, const char *text, const char *const *overrides,
                    size_t n_overrides, char *err, size_t errlen);
 
-/* Validate the merged tree (every known key, type and range; unknown keys rejected);
- * fills info. Returns 0 or -1 with the message. Called by scene_load/scene_parse. */
+/* Validate a tree (every key known and used by this scene, types, ranges, relations); fills
+ * info. Returns 0 or -1 with the message. Called by the loaders; absent keys with a default
+ * count as their default. */
 int scene_validate(const char *name, const cJSON *tree, scene_info *info, char *err, size_t errlen);
 
-/* Build the model of a valid "links" scene. Returns 0 or -1 (no memory). */
+/* Build the model of a valid "links" scene. Returns 0 or -1 (invalid, or no memory). */
 int scene_build(const cJSON *tree, sim_model *m, scene_info *info);
 
-/* Set a number at key.path in the tree (objects created as needed): used for the symmetric
- * reference run (E_L = E_R). Returns 0 or -1. */
+/* Build the parameters of a valid "beam" scene. Returns 0 or -1 with the message. */
+int scene_build_beam(const cJSON *tree, beam_params *p, char *err, size_t errlen);
+
+/* Set a number at key.path in the tree (objects created as needed): used for reference runs
+ * and sweeps. Returns 0 or -1. */
 int scene_set_number(cJSON *tree, const char *path, double v);
 
 #endif

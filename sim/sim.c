@@ -3,6 +3,7 @@
 #include "sim.h"
 
 #include "profile.h"
+#include "scene_schema.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -71,17 +72,18 @@ int sim_model_init(sim_model *m, size_t n_links)
     m->fil.c_t = m->c_t;
     m->fil.law.kind = FIL_LAW_UNIFORM;
     m->fil.limits = FIL_LIMITS_NONE;
-    m->drive.amplitude = 1.5707963267948966;
-    m->drive.period = 2.0 * 3.14159265358979323846;
-    m->rtol = 1e-8;
-    m->atol = 1e-10;
+    /* the scene schema's links defaults: one place for them */
+    m->drive.amplitude = scene_schema_default("actuation.amplitude", 0);
+    m->drive.period = scene_schema_default("actuation.period", 0);
+    m->rtol = scene_schema_default("solver.rtol", 0);
+    m->atol = scene_schema_default("solver.atol", 0);
     m->linsol = SIM_LINSOL_AUTO;
-    m->bandwidth = 2;
-    m->max_steps = 100000;
-    m->event_tol = 1e-9;
-    m->periods = 10;
-    m->samples_per_period = 200;
-    m->periodic_tol = 1e-6;
+    m->bandwidth = (int)scene_schema_default("solver.bandwidth", 0);
+    m->max_steps = (long)scene_schema_default("solver.max_steps", 0);
+    m->event_tol = scene_schema_default("filament.limits.tol", 0);
+    m->periods = scene_schema_default("run.periods", 0);
+    m->samples_per_period = (int)scene_schema_default("run.samples_per_period", 0);
+    m->periodic_tol = scene_schema_default("run.periodic_tol", 0);
     return 0;
 }
 

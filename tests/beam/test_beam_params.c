@@ -1,6 +1,7 @@
-/* beam_params_from_json: the paper's scenes load with the values they state; defaults fill
+/* scene_build_beam: the paper's beam scenes load with the values they state; defaults fill
  * absent keys; every malformed value is rejected with a message naming its key path. */
 #include "beam.h"
+#include "scene.h"
 #include "test.h"
 
 #include <cjson/cJSON.h>
@@ -9,16 +10,12 @@
 
 static cJSON *load(const char *name)
 {
-    char path[1024];
+    char path[1024], err[512];
     snprintf(path, sizeof path, "%s/scenes/paper/%s", CILIUM_SOURCE_DIR, name);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    static char buf[1 << 16];
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    return cJSON_Parse(buf);
+    cJSON *t = scene_load(path, NULL, 0, err, sizeof err);
+    if (!t)
+        fprintf(stderr, "%s\n", err);
+    return t;
 }
 
 static void test_scenes(void)
@@ -27,8 +24,7 @@ static void test_scenes(void)
     char err[256] = "";
     cJSON *s = load("beam-differential.json");
     CHECK(s != NULL);
-    beam_params_default(&p);
-    CHECK(beam_params_from_json(s, &p, err, sizeof err) == 0);
+    CHECK(s && scene_build_beam(s, &p, err, sizeof err) == 0);
     CHECK(p.law.kind == FIL_LAW_TANH_SECANT);
     CHECK_NEAR(p.law.E_L, 1e-3, 0);
     CHECK_NEAR(p.law.E_R, 1e-4, 0);
@@ -39,37 +35,37 @@ static void test_scenes(void)
     CHECK(p.outputs & BEAM_OUT_PLOTS);
     cJSON_Delete(s);
     s = load("beam-uniform.json");
-    beam_params_default(&p);
-    CHECK(s && beam_params_from_json(s, &p, err, sizeof err) == 0);
+    CHECK(s && scene_build_beam(s, &p, err, sizeof err) == 0);
     CHECK(p.law.kind == FIL_LAW_UNIFORM && p.law.E == 1e-4);
     CHECK(!(p.outputs & BEAM_OUT_DECAY_LENGTH_RATIO));
     cJSON_Delete(s);
     s = load("beam-differential-tangent.json");
-    beam_params_default(&p);
-    CHECK(s && beam_params_from_json(s, &p, err, sizeof err) == 0);
+    CHECK(s && scene_build_beam(s, &p, err, sizeof err) == 0);
     CHECK(p.law.kind == FIL_LAW_TANH_TANGENT);
     cJSON_Delete(s);
     /* An empty scene is the defaults. */
-    s = cJSON_Parse("{}");
+    s = scene_parse("b.json", "{\"model\": \"beam\"}", NULL, 0, err, sizeof err);
     beam_params q, d;
-    beam_params_default(&q);
+    memset(&q, 0xff, sizeof q);
     beam_params_default(&d);
-    CHECK(beam_params_from_json(s, &q, err, sizeof err) == 0);
+    CHECK(s && scene_build_beam(s, &q, err, sizeof err) == 0);
     CHECK(memcmp(&q, &d, sizeof q) == 0);
     cJSON_Delete(s);
 }
 
-/* Each bad scene must fail with a message that starts with the expected key path. */
+/* Each bad beam scene (model set by --set) must fail with a message that starts with the
+ * expected key path. */
 static void test_bad(void)
 {
     static const struct {
         const char *json, *path;
     } cases[] = {
-        { "[]", "scene" },
-        { "{\"model\": \"links\"}", "model" },
+        { "[]", "(top)" },
+        { "{\"actuation\": {\"phase\": 1}}", "actuation.phase" },
+        { "{\"fluid\": {\"drag_ratio\": 2}}", "fluid" },
         { "{\"units\": \"si\"}", "units" },
         { "{\"filament\": 3}", "filament" },
-        { "{\"filament\": {\"grid\": 4}}", "filament.grid: must be an integer >= 8" },
+        { "{\"filament\": {\"grid\": 4}}", "filament.grid: must be in [8" },
         { "{\"filament\": {\"grid\": 100.5}}", "filament.grid" },
         { "{\"filament\": {\"grid\": \"201\"}}", "filament.grid" },
         { "{\"filament\": {\"order\": 3}}", "filament.order" },
@@ -105,14 +101,13 @@ static void test_bad(void)
         { "{\"outputs\": [1]}", "outputs[0]" },
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        cJSON *s = cJSON_Parse(cases[i].json);
-        beam_params p, d;
-        beam_params_default(&p);
-        d = p;
-        char err[256] = "";
-        int rc = s ? beam_params_from_json(s, &p, err, sizeof err) : 0;
-        int ok = s && rc == -1 && strncmp(err, cases[i].path, strlen(cases[i].path)) == 0 &&
-                 memcmp(&p, &d, sizeof p) == 0; /* untouched on failure */
+        const char *set[] = { "model=beam" };
+        char err[512] = "";
+        beam_params p;
+        cJSON *s = scene_parse("b.json", cases[i].json, set, 1, err, sizeof err);
+        int rc = s ? scene_build_beam(s, &p, err, sizeof err) : -1;
+        const char *msg = strncmp(err, "b.json: ", 8) ? err : err + 8;
+        int ok = rc == -1 && strncmp(msg, cases[i].path, strlen(cases[i].path)) == 0;
         if (!ok)
             fprintf(stderr, "case %zu %s: rc %d err '%s'\n", i, cases[i].json, rc, err);
         else

@@ -150,7 +150,7 @@ int main(void)
         cJSON_ReplaceItemInObject(cJSON_GetObjectItem(scene, "filament"), "grid",
                                   cJSON_CreateNumber(3));
         CHECK_EQ(beam_report_run_scene(scene, "/tmp", NULL, serr, sizeof serr), 2);
-        CHECK(strncmp(serr, "filament.grid", 13) == 0);
+        CHECK(strstr(serr, "filament.grid") != NULL);
         cJSON_Delete(scene);
     }
 

@@ -35,19 +35,20 @@ static void loader(void)
     bad("[1,2]", NULL, "(top)");
     bad(NULL, "filament.stiffness.E_L=1e-4", "filament.stiffness.E_L: must be >= E_R");
     bad(NULL, "filament.links=0", "filament.links: must be in");
-    bad(NULL, "filament.links=2.5", "filament.links: must be an integer");
+    bad(NULL, "filament.links=2.5", "filament.links: must be a whole number");
     bad(NULL, "filament.length=-1", "filament.length: must be > 0");
     bad(NULL, "filament.stiffness.law=elastic", "filament.stiffness.law: unknown value");
     bad(NULL, "filament.stiffness.E_R=nan", "filament.stiffness.E_R: must be finite");
-    bad(NULL, "filament.stiffnes.E=1", "filament.stiffnes: unknown key");
-    bad(NULL, "filament.grid=100", "filament.grid: only for model \"beam\"");
-    bad(NULL, "filament.link_lengths=[0.1,-0.2]", "filament.link_lengths[1]: must be a length");
+    bad(NULL, "filament.stiffnes.E=1", "filament.stiffnes.E: unknown key");
+    bad(NULL, "filament.grid=100",
+        "filament.grid: not used by this scene: only for the beam model");
+    bad(NULL, "filament.link_lengths=[0.1,-0.2]", "filament.link_lengths[1]: must be > 0");
     bad(NULL, "filament.limits={\"min_deg\":10,\"max_deg\":0}", "filament.limits.max_deg");
-    bad(NULL, "filament.limits.method=magic", "filament.limits.min_deg: missing");
+    bad(NULL, "filament.limits.method=magic", "filament.limits.method: unknown value");
     bad(NULL, "filament.limits={\"min_deg\":0,\"max_deg\":90,\"method\":\"magic\"}",
         "filament.limits.method: unknown value");
-    bad(NULL, "solver.rtol=fast", "solver.rtol: must be a number");
-    bad(NULL, "run.until_periodic=1", "run.until_periodic: must be true or false");
+    bad(NULL, "solver.rtol=fast", "solver.rtol: --set wants a number");
+    bad(NULL, "run.until_periodic=1", "run.until_periodic: --set wants true or false");
     bad(NULL, "outputs=[\"tip\",\"movie\"]", "outputs[1]: unknown output");
     bad(NULL, "units=imperial", "units: unknown value");
     bad(NULL, "noequals", "noequals: --set wants");

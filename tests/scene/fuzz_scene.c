@@ -1,7 +1,7 @@
 /* Fuzz target for the scene loader (libFuzzer's LLVMFuzzerTestOneInput): the input is a scene
  * text, optionally followed by a NUL and one --set override; scene_parse must either accept it
  * (then scene_build builds a model) or reject it with a message naming a key path, never crash
- * or leak. A beam scene goes on to beam_params_from_json (which must accept it or name the
+ * or leak. A beam scene goes on to scene_build_beam (which must accept it or name the
  * key path) and, for a modest grid, beam_model_new. Hostile values (NaN/Inf and denormals
  * through the override, huge N, negatives, deep nesting, duplicate keys, wrong types) are in
  * the seed corpus. Under clang with the sanitizers it is a libFuzzer binary run for a few seconds
@@ -40,7 +40,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (cJSON_IsString(mdl) && !strcmp(mdl->valuestring, "beam")) {
             beam_params p;
             beam_params_default(&p);
-            if (beam_params_from_json(t, &p, err, sizeof err) == 0) {
+            if (scene_build_beam(t, &p, err, sizeof err) == 0) {
                 if (p.grid <= 10000) {
                     beam_model *bm = beam_model_new(&p, err, sizeof err);
                     beam_model_free(bm);

@@ -20,7 +20,7 @@ static void same_as_default(const char *text, const char *const *sets, size_t ns
     beam_params p, d;
     beam_params_default(&d);
     beam_params_default(&p);
-    CHECK_EQ(beam_params_from_json(t, &p, err, sizeof err), 0);
+    CHECK_EQ(scene_build_beam(t, &p, err, sizeof err), 0);
     CHECK_NEAR(p.amplitude, d.amplitude, 0.0);
     CHECK_NEAR(p.period, d.period, 1e-15);
     CHECK_EQ((int)p.law.kind, (int)d.law.kind);
@@ -47,7 +47,7 @@ int main(void)
     CHECK(t != NULL);
     beam_params p;
     beam_params_default(&p);
-    CHECK(t && beam_params_from_json(t, &p, err, sizeof err) == 0);
+    CHECK(t && scene_build_beam(t, &p, err, sizeof err) == 0);
     CHECK_NEAR(p.amplitude, 0.05, 0.0);
     cJSON_Delete(t);
     /* links defaults unchanged: A = pi/2, 10 periods */
@@ -76,7 +76,7 @@ int main(void)
     cJSON_Delete(t);
     t = scene_parse("b.json", "{\"model\":\"beam\"}", stiff, 1, err, sizeof err);
     beam_params_default(&p);
-    CHECK(t && beam_params_from_json(t, &p, err, sizeof err) == 0);
+    CHECK(t && scene_build_beam(t, &p, err, sizeof err) == 0);
     CHECK_EQ((int)p.law.kind, (int)FIL_LAW_TANH_SECANT);
     CHECK_NEAR(p.law.eps, 0.1, 0.0);
     cJSON_Delete(t);

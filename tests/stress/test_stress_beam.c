@@ -1,4 +1,4 @@
-/* Numerical stress of the beam solver through the scene API (scene_parse -> beam_params_from_json
+/* Numerical stress of the beam solver through the scene API (scene_parse -> scene_build_beam
  * -> beam_run): extreme stiffnesses (E 1e-6 .. 1e-1), E_L/E_R up to 1e6 with eps down to 1e-3
  * (the secant law deep in its ill-posed regime), both orders, a large amplitude. For each: the
  * run succeeds or fails with a message; every number it returns is finite (envelope, mean,
@@ -38,7 +38,7 @@ static int run_beam(const char *name, const char *const *sets, size_t nsets, uns
     }
     beam_params p;
     beam_params_default(&p);
-    int rc = beam_params_from_json(t, &p, err, sizeof err);
+    int rc = scene_build_beam(t, &p, err, sizeof err);
     cJSON_Delete(t);
     CHECK_EQ(rc, 0);
     if (rc) {

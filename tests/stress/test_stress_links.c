@@ -108,8 +108,9 @@ static void stiffness_extremes(void)
     CHECK_EQ(r.status, SIM_OK);
     finish(&r);
     /* E_L/E_R = 1e6, secant and tangent, eps 0.1 and 1e-3: success or a clean stop */
-    const char *s6[] = { "filament.stiffness.law=tanh-secant", "filament.stiffness.E_L=1",
-                         "filament.stiffness.E_R=1e-6", "filament.links=10", "run.periods=0.5" };
+    const char *s6[] = { "filament.stiffness.law=tanh-secant", "filament.stiffness.E=null",
+                         "filament.stiffness.E_L=1", "filament.stiffness.E_R=1e-6",
+                         "filament.links=10" };
     run_scene("secant E_L/E_R = 1e6, N = 10", paper, s6, 5, 60, &r);
     finish(&r);
     const char *t6[] = { "filament.stiffness.law=tanh-tangent",
@@ -117,7 +118,7 @@ static void stiffness_extremes(void)
                          "filament.stiffness.E_R=1e-7",
                          "filament.stiffness.eps=1e-3",
                          "filament.links=10",
-                         "run.periods=0.5" };
+                         "filament.stiffness.E=null" };
     run_scene("tangent E_L/E_R = 1e6, eps = 1e-3, N = 10", paper, t6, 6, 60, &r);
     finish(&r);
     /* a whole object through --set (replaces the default object) */
@@ -128,8 +129,9 @@ static void stiffness_extremes(void)
     finish(&r);
     /* the paper's Fig. 4d filament: A = pi/2, N = 40, E_L/E_R = 1000 */
     const char *f4[] = { "filament.links=40", "filament.stiffness.law=tanh-secant",
-                         "filament.stiffness.E_L=2", "filament.stiffness.E_R=2e-3" };
-    run_scene("secant E_L/E_R = 1e3, N = 40, A = pi/2", paper, f4, 4, 60, &r);
+                         "filament.stiffness.E_L=2", "filament.stiffness.E_R=2e-3",
+                         "filament.stiffness.E=null" };
+    run_scene("secant E_L/E_R = 1e3, N = 40, A = pi/2", paper, f4, 5, 60, &r);
     CHECK_EQ(r.status, SIM_OK);
     finish(&r);
 }
@@ -139,7 +141,8 @@ static void many_links(void)
     run_result r;
     char n[64], p[64];
     snprintf(n, sizeof n, "filament.links=%d", stress_scale(1000, 200));
-    snprintf(p, sizeof p, "run.periods=%g", STRESS_SANITIZED ? 0.02 : 0.05);
+    /* one period (a fraction of one is refused; ceil(fraction) ran one before) */
+    snprintf(p, sizeof p, "run.periods=1");
     const char *s[] = { n, p, "solver.linear=elastic", "run.samples_per_period=200" };
     run_scene("uniform E = 1e-3, N = 1000 (200 sanitized), elastic", paper, s, 4, 60, &r);
     CHECK_EQ(r.status, SIM_OK);
@@ -150,8 +153,9 @@ static void many_links(void)
                          "run.samples_per_period=200",
                          "filament.stiffness.law=tanh-tangent",
                          "filament.stiffness.E_L=1e-2",
-                         "filament.stiffness.E_R=1e-3" };
-    run_scene("tangent E_L/E_R = 10, N = 1000 (200 sanitized), elastic", paper, s2, 7, 60, &r);
+                         "filament.stiffness.E_R=1e-3",
+                         "filament.stiffness.E=null" };
+    run_scene("tangent E_L/E_R = 10, N = 1000 (200 sanitized), elastic", paper, s2, 8, 60, &r);
     CHECK_EQ(r.status, SIM_OK);
     finish(&r);
 }

@@ -1,6 +1,6 @@
 /* Randomised scenes through the whole pipeline, both model kinds: scene JSON text (with
  * occasional hostile values: wrong types, negatives, zeros, huge numbers, NaN/Inf through
- * --set) -> scene_parse (merge, overrides, validation) -> scene_build or beam_params_from_json
+ * --set) -> scene_parse (merge, overrides, validation) -> scene_build or scene_build_beam
  * -> run -> summary numbers. Every rejection must be a clean message naming a key path
  * ("rand.json: key.path: what"); every accepted scene must run or fail with a message, with the
  * invariants of stress.h at every sample (links) or finite results (beam), under a step
@@ -153,8 +153,8 @@ static void links_scene(char *s, size_t len, int *hostile)
     add(s, len, &f, "solver", sub);
     snprintf(sub, sizeof sub, "{");
     g = 1;
-    add_num(sub, sizeof sub, &g, "periods", unif(0.05, 1.0), hostile);
-    add_num(sub, sizeof sub, &g, "samples_per_period", (double)(4 + next() % 30), hostile);
+    add_num(sub, sizeof sub, &g, "periods", 1.0, hostile);
+    add_num(sub, sizeof sub, &g, "samples_per_period", (double)(8 + next() % 30), hostile);
     add(sub, sizeof sub, &g, "until_periodic", chance(0.3) ? "true" : "false");
     strcat(sub, "}");
     add(s, len, &f, "run", sub);
@@ -244,8 +244,8 @@ static void one(int idx, tally *ty)
         if (!hostile && !set) {
             /* a scene built only from legal values is accepted, except the laws' documented
              * constraints (E_L >= E_R; hinge needs limits) which the generator may break */
-            int doc =
-                strstr(err, "E_L: must be >= E_R") || strstr(err, "max_deg") || strstr(err, "grid");
+            int doc = strstr(err, "E_L: must be >= E_R") || strstr(err, "max_deg") ||
+                      strstr(err, "grid") || strstr(err, "filament.order: must be 2 or 4");
             if (!doc)
                 printf("  legal scene rejected: %s\n  scene: %s\n", err, text);
             CHECK(doc);
@@ -257,7 +257,7 @@ static void one(int idx, tally *ty)
     if (beam) {
         beam_params p;
         beam_params_default(&p);
-        if (beam_params_from_json(t, &p, err, sizeof err)) {
+        if (scene_build_beam(t, &p, err, sizeof err)) {
             ty->rejected++;
             CHECK(names_key_path(err, ""));
             if (!names_key_path(err, ""))
