@@ -20,3 +20,4 @@ endif()
 cilium_add_test(test_scene_beam_defaults SOURCES test_scene_beam_defaults.c LIBS cilium_sim
   PkgConfig::CJSON)
 cilium_add_test(test_scene_hostile SOURCES test_scene_hostile.c LIBS cilium_sim PkgConfig::CJSON)
+cilium_add_test(test_scene_schema SOURCES test_scene_schema.c LIBS cilium_sim PkgConfig::CJSON)
