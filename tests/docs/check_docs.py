@@ -4,7 +4,7 @@
 Checks, over the source tree (tracked files when it is a git work tree):
   1. every relative link and image in README.md and docs/*.md names an existing file, and its
      #anchor an existing heading of that file (GitHub's heading slugs);
-  2. every "docs/X.md" that a source file (*.c, *.h, *.py, *.sh, CMake, JSON) mentions exists,
+  2. every "docs/X.md" that a source file (*.c, *.h, *.py, *.sh, CMake, JSON, .ld) mentions exists,
      and every "docs/X.md section N" (or "sections N-M", "sections N, M", "section \"Title\"")
      names a heading of it: "N" matches a heading numbered N ("## 2. Instructions",
      "### 2.1 Instruction codes"), "Title" a heading with that text;
@@ -25,7 +25,7 @@ OUTSIDE = [n + ".md" for n in ("DESIGN", "PROTOCOL", "MODEL", "FIRMWARE")] + [
     "../" + "shared", "/work/" + "shared"]
 # Files allowed to name them: the script that rewrites the old citations, and this test.
 OUTSIDE_EXEMPT = ("tools/fix-doc-citations.sh", "tests/docs/")
-CODE_EXT = (".c", ".h", ".py", ".sh", ".cmake", ".json", ".txt")
+CODE_EXT = (".c", ".h", ".py", ".sh", ".cmake", ".json", ".txt", ".ld")
 NUM = r"\d+(?:\.\d+)*"
 CITE = re.compile(r'docs/([A-Za-z0-9_.-]+\.md)(?: (sections?) ("([^"\n]+)"|' + NUM +
                   r"(?:(?:-| ?, ?| and )" + NUM + r")*))?")
