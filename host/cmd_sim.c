@@ -234,6 +234,19 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
 
     cJSON *met = cJSON_AddObjectToObject(sum, "metrics");
     int rc = st == SIM_OK ? 0 : 1;
+    /* the oscillatory Reynolds number rho L^2 / (mu T), when the scene gives the density
+     * (the Stokes model itself does not use it) */
+    const cJSON *rho = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "density");
+    const cJSON *mu = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "viscosity");
+    if (cJSON_IsNumber(rho) && cJSON_IsNumber(mu)) {
+        double L = 0.0;
+        for (size_t k = 0; k < N; k++)
+            L += m.h[k];
+        cJSON_AddNumberToObject(met, "reynolds_oscillatory",
+                                rho->valuedouble * L * L / (mu->valuedouble * m.drive.period));
+    }
     if (st == SIM_OK && o.an.complete > 0) {
         /* metrics only for what the outputs ask (the analysis observer runs only then) */
         if (outs & SCENE_OUT_TIP)

@@ -10,3 +10,10 @@ if(Python3_EXECUTABLE)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_docs.py)
   set_tests_properties(docs_links docs_checker PROPERTIES TIMEOUT 60 LABELS docs)
 endif()
+# The scene key table of docs/scenes.md is `cilium sim --keys` (the schema in sim/).
+if(Python3_EXECUTABLE)
+  add_test(NAME docs_scene_keys
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_keys_table.py
+                   $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR}/docs/scenes.md)
+  set_tests_properties(docs_scene_keys PROPERTIES TIMEOUT 60 LABELS docs)
+endif()
