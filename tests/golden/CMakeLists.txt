@@ -1,0 +1,10 @@
+# The regression net: the Fig. 3 points, the beam's decay lengths and the rig's tip path
+# against golden.json with a digit tolerance (golden.py; `golden.py CILIUM ROOT --update`
+# records new goldens after a change of answer that is meant). Optimised builds only: the
+# same code runs under the sanitizers in the other tests, and these runs would take minutes.
+if(Python3_EXECUTABLE AND NOT CILIUM_SANITIZE)
+  add_test(NAME golden
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/golden.py
+                   $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
+  set_tests_properties(golden PROPERTIES TIMEOUT 300 LABELS golden)
+endif()
