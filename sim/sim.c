@@ -21,8 +21,9 @@
 enum { ROOT_FREE_MIN, ROOT_FREE_MAX, ROOT_LOCKED };
 
 struct sim_data {
-    const sim_model *m;
-    size_t N, nj; /* links, joints */
+    const sim_model *m; /* &own: the run's own copy of the model */
+    sim_model own;      /* the caller's model, its arrays copied into this allocation */
+    size_t N, nj;       /* links, joints */
     double t;
     /* base: the drive, or a Hermite segment [h_t0, h_t1] to a measured angle */
     int measured;
@@ -441,7 +442,7 @@ static void resolve_modes(sim_data *d)
 sim_data *sim_data_new(const sim_model *m)
 {
     size_t N = m->fil.n_links, nj = N ? N - 1 : 0, nr = 2 * nj + 1;
-    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1;
+    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N;
     size_t bytes = sizeof(sim_data) + nd * sizeof(double) + (nj + nr) * sizeof(size_t) +
                    3 * nr * sizeof(int) + 2 * nj + 16;
     /* one allocation: the struct, then doubles, size_t, int, char arrays */
@@ -450,7 +451,19 @@ sim_data *sim_data_new(const sim_model *m)
         return NULL;
     sim_data *d = (sim_data *)(void *)p;
     double *dp = (double *)(void *)(p + sizeof(sim_data));
-    d->m = m;
+    /* the model is copied, arrays and all: a caller may change or free its own afterwards */
+    d->own = *m;
+    double *own_h = dp + nd - 3 * N;
+    memcpy(own_h, m->fil.h, N * sizeof(double));
+    memcpy(own_h + N, m->fil.c_n, N * sizeof(double));
+    memcpy(own_h + 2 * N, m->fil.c_t, N * sizeof(double));
+    d->own.h = own_h;
+    d->own.c_n = own_h + N;
+    d->own.c_t = own_h + 2 * N;
+    d->own.fil.h = d->own.h;
+    d->own.fil.c_n = d->own.c_n;
+    d->own.fil.c_t = d->own.c_t;
+    d->m = &d->own;
     d->N = N;
     d->nj = nj;
     d->alpha = dp;

@@ -84,7 +84,9 @@ typedef struct {
 int sim_model_init(sim_model *m, size_t n_links);
 void sim_model_free(sim_model *m);
 
-/* One allocation sized from the model; the state is straight (alpha = 0) at t = 0. */
+/* One allocation sized from the model, holding its own copy of it (arrays included: the
+ * caller may change or free m afterwards); the state is straight (alpha = 0) at t = 0.
+ * sim_data_model() returns that copy. */
 sim_data *sim_data_new(const sim_model *m);
 void sim_data_free(sim_data *d);
 

@@ -162,10 +162,13 @@ static void skips(void)
     sim_observer of = { sim_analysis_sample, sim_analysis_end_period, &full };
     CHECK(sim_run(d, &of, &ri) == SIM_OK);
     CHECK(ri.periods_run == 12 && !ri.stopped_periodic);
+    /* a run holds its own copy of the model: the second run gets its own data */
+    sim_data_free(d);
     m.until_periodic = 1;
     m.periodic_tol = 1e-7;
+    d = sim_data_new(&m);
     sim_observer oe = { sim_analysis_sample, sim_analysis_end_period, &early };
-    CHECK(sim_run(d, &oe, &ri) == SIM_OK);
+    CHECK(d && sim_run(d, &oe, &ri) == SIM_OK);
     printf("until_periodic: stopped after %d periods (diff %.2e); tip amplitude %.10f vs "
            "%.10f\n",
            ri.periods_run, ri.periodic_diff, early.tip_amplitude, full.tip_amplitude);
@@ -178,9 +181,41 @@ static void skips(void)
     sim_model_free(&m);
 }
 
+/* A run keeps its own copy of the model: changing or freeing the caller's after
+ * sim_data_new changes nothing (the first wave's data pointed at the caller's model). */
+static void own_copy(void)
+{
+    sim_model m;
+    simtest_model(&m, 6, 1.0);
+    m.periods = 1;
+    double ref[2], got[2];
+    sim_data *d = sim_data_new(&m);
+    CHECK(d && sim_reset(d, 0.0, NULL) == SIM_OK);
+    sim_step1(d, 2.0, NULL);
+    CHECK(sim_step2(d, 2.0) == SIM_OK);
+    simtest_tip(d, &ref[0], &ref[1]);
+    sim_data_free(d);
+    d = sim_data_new(&m);
+    /* scribble over the caller's model and free its arrays */
+    m.fil.law.E *= 100.0;
+    m.h[0] *= 3.0;
+    m.c_n[1] = 1e6;
+    m.drive.amplitude = 0.0;
+    sim_model_free(&m);
+    CHECK(d && sim_reset(d, 0.0, NULL) == SIM_OK);
+    sim_step1(d, 2.0, NULL);
+    CHECK(sim_step2(d, 2.0) == SIM_OK);
+    simtest_tip(d, &got[0], &got[1]);
+    printf("own copy: tip (%.17g, %.17g) and after the caller's model changed (%.17g, %.17g)\n",
+           ref[0], ref[1], got[0], got[1]);
+    CHECK(ref[0] == got[0] && ref[1] == got[1]);
+    sim_data_free(d);
+}
+
 int main(void)
 {
     loader();
     skips();
+    own_copy();
     return test_summary();
 }
