@@ -101,24 +101,6 @@ static FILE *open_csv(FILE *log, const char *dir, const char *name, const char *
     return f;
 }
 
-/* A run of the analysis alone (the symmetric reference of K). */
-static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, char *err,
-                         size_t errlen)
-{
-    sim_data *d = sim_data_new(m);
-    if (!d || sim_analysis_init(an, m)) {
-        snprintf(err, errlen, "out of memory");
-        sim_data_free(d);
-        return -1;
-    }
-    sim_observer o = { sim_analysis_sample, sim_analysis_end_period, an };
-    sim_status st = sim_run(d, &o, info);
-    if (st != SIM_OK)
-        snprintf(err, errlen, "%s", sim_data_error(d));
-    sim_data_free(d);
-    return st == SIM_OK ? 0 : -1;
-}
-
 static void add_stats(cJSON *js, sim_data *d, const sim_run_info *info)
 {
     sim_stats s;
@@ -256,46 +238,31 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
         if (outs & SCENE_OUT_PIN_FORCE)
             cJSON_AddItemToObject(met, "pump_force", cJSON_CreateDoubleArray(o.an.pump_force, 2));
         if (outs & SCENE_OUT_K) {
-            /* the symmetric reference: E_L = E_R at the same E_R, same everything else */
-            /* tanh laws: E_L = E_R; a limited joint with E > 0 (the exact locking limit):
-             * the same E without the stops */
-            int tanh = m.fil.law.kind != FIL_LAW_UNIFORM;
-            int limited = m.fil.limits != FIL_LIMITS_NONE && m.fil.law.E > 0.0;
-            if (!tanh && !limited) {
-                cJSON_AddItemToArray(warn, cJSON_CreateString("K: needs a tanh law (E_L, E_R) "
-                                                              "or limits with E > 0; not "
-                                                              "computed"));
-            } else {
-                sim_model ms = m;
-                ms.fil.law.kind = FIL_LAW_UNIFORM;
-                ms.fil.law.E = tanh ? m.fil.law.E_R : m.fil.law.E;
-                ms.fil.limits = FIL_LIMITS_NONE;
-                fil_model_prepare(&ms.fil);
-                sim_analysis as;
-                sim_run_info rs;
-                char err[320];
-                if (run_reference(&ms, &as, &rs, err, sizeof err)) {
-                    fprintf(log, "cilium sim: symmetric reference run failed: %s\n", err);
-                    rc = 1;
+            /* the symmetric reference: the analysis stage in sim/ (sim_reference.c) */
+            sim_reference ref;
+            switch (sim_reference_run(&m, &o.an, &ref)) {
+            case SIM_REF_FAILED:
+                fprintf(log, "cilium sim: %s\n", ref.error);
+                rc = 1;
+                break;
+            case SIM_REF_NONE:
+                cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
+                break;
+            case SIM_REF_NO_K:
+            case SIM_REF_OK:
+                if (ref.status == SIM_REF_OK) {
+                    cJSON_AddNumberToObject(met, "K", ref.K);
+                    cJSON_AddNumberToObject(met, "K_max", ref.K_max);
+                    cJSON_AddNumberToObject(met, "s_max", ref.s_max);
                 } else {
-                    double K, Kmax, smax;
-                    if (sim_analysis_K(&m, o.an.kmax, as.kmax, &K, &Kmax, &smax) == 0) {
-                        cJSON_AddNumberToObject(met, "K", K);
-                        cJSON_AddNumberToObject(met, "K_max", Kmax);
-                        cJSON_AddNumberToObject(met, "s_max", smax);
-                    } else {
-                        cJSON_AddItemToArray(
-                            warn, cJSON_CreateString("K: no joint, or a joint that never "
-                                                     "bends in the symmetric run"));
-                    }
-                    cJSON_AddNumberToObject(met, "pin_force_mean_sym", as.pin_force_mean);
-                    cJSON_AddNumberToObject(met, "pin_force_ratio",
-                                            o.an.pin_force_mean / as.pin_force_mean);
-                    cJSON *ref = cJSON_AddObjectToObject(stats, "reference");
-                    cJSON_AddNumberToObject(ref, "wall_s", rs.wall_s);
-                    cJSON_AddNumberToObject(ref, "periods_run", rs.periods_run);
+                    cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
                 }
-                sim_analysis_free(&as);
+                cJSON_AddNumberToObject(met, "pin_force_mean_sym", ref.pin_force_mean_sym);
+                cJSON_AddNumberToObject(met, "pin_force_ratio", ref.pin_force_ratio);
+                cJSON *rs = cJSON_AddObjectToObject(stats, "reference");
+                cJSON_AddNumberToObject(rs, "wall_s", ref.info.wall_s);
+                cJSON_AddNumberToObject(rs, "periods_run", ref.info.periods_run);
+                break;
             }
         }
     }

@@ -171,4 +171,32 @@ void sim_analysis_end_period(void *ctx, sim_data *d, int period);
 int sim_analysis_K(const sim_model *m, const double *kmax, const double *kmax_sym, double *K,
                    double *K_max, double *s_max);
 
+/* ---- the symmetric reference (sim_reference.c): the analysis stage of K ---- */
+
+/* The symmetric counterpart of a model: a tanh law with E_L = E_R (at the same E_R), or a
+ * limited joint with E > 0 (the exact locking limit) with the same E and no stops; everything
+ * else the same. ref shares m's arrays (sim_data_new copies them). Returns 0, or -1 when the
+ * model has none (a uniform law without stops). */
+int sim_reference_model(const sim_model *m, sim_model *ref);
+
+typedef enum {
+    SIM_REF_OK = 0,
+    SIM_REF_NONE = 1,   /* the model has no symmetric counterpart: no K */
+    SIM_REF_NO_K = 2,   /* the reference ran, but K is undefined (a joint never bends) */
+    SIM_REF_FAILED = 3, /* the reference run failed (error says why) */
+} sim_reference_status;
+
+typedef struct {
+    sim_reference_status status;
+    double K, K_max, s_max;    /* sim_analysis_K of the main run's kmax against the reference's */
+    double pin_force_mean_sym; /* the reference's time-averaged |F_pin| */
+    double pin_force_ratio;    /* main / reference */
+    sim_run_info info;         /* the reference run's */
+    char error[320];           /* why, when status != SIM_REF_OK */
+} sim_reference;
+
+/* Run the reference of m (same periods, samples and stopping rule) and compare it with the
+ * main run's analysis (its last complete period). Returns out->status. */
+int sim_reference_run(const sim_model *m, const sim_analysis *main_run, sim_reference *out);
+
 #endif
