@@ -6,3 +6,11 @@ cilium_folder_library(cilium_common ${CMAKE_CURRENT_SOURCE_DIR})
 # one angle become one sincos (the N-link recursion's largest cost after the recursion itself).
 target_compile_options(cilium_common PRIVATE ${CILIUM_WARNINGS_COMMON} -ffreestanding -fbuiltin)
 target_link_libraries(cilium_common PUBLIC m)
+
+# The host's contract_failed (common/contract.h): hosted (stdio, abort), so not part of the
+# freestanding library; every host program that links cilium_common gets it. The firmware
+# defines its own in its board layer.
+add_library(cilium_contract_host STATIC ${CMAKE_CURRENT_SOURCE_DIR}/host/contract_host.c)
+target_include_directories(cilium_contract_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(cilium_contract_host PRIVATE ${CILIUM_WARNINGS})
+target_link_libraries(cilium_common PUBLIC cilium_contract_host)

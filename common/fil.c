@@ -12,6 +12,8 @@
  * turn, the constraint moment of locked joints, and the reactions from W of S^0. */
 #include "fil.h"
 
+#include "contract.h"
+
 #include <math.h>
 
 /* Symmetric 3x3 resistance and its affine wrench: Z = [[a11 a12 b1] [a12 a22 b2] [b1 b2 c]]. */
@@ -36,6 +38,7 @@ void fil_model_prepare(fil_model *m)
 
 double fil_joint_length(const fil_model *m, size_t i)
 {
+    CONTRACT(i + 1 < m->n_links);
     return 0.5 * (m->h[i] + m->h[i + 1]);
 }
 
@@ -118,6 +121,7 @@ void fil_solve(const fil_model *m, double theta0, double dtheta0, const double *
                const unsigned char *mode, double *work, fil_out *out)
 {
     size_t N = m->n_links;
+    CONTRACT(N >= 1 && work != NULL && out != NULL && out->dalpha != NULL);
     double *cs = work;                                  /* [2N] */
     double *zw = work + 2 * N;                          /* [N] fil_wrench, stored flat */
     double *mj = work + 2 * N + FIL_WRENCH_DOUBLES * N; /* [N-1] */

@@ -1,6 +1,8 @@
 /* profile.c: basal angle profiles theta0(t) and their rates (see profile.h). */
 #include "profile.h"
 
+#include "contract.h"
+
 #include <math.h>
 
 #define PROFILE_PI 3.14159265358979323846
@@ -221,6 +223,7 @@ static void eval_sampled(const profile_sampled *s, double t, double *y, double *
 void profile_eval(const profile_params *p, double t, double *angle, double *rate)
 {
     double y = 0, dy = 0;
+    CONTRACT(p->kind == PROFILE_SINE || p->kind == PROFILE_SWEEP || p->kind == PROFILE_SAMPLED);
     switch (p->kind) {
     case PROFILE_SINE:
         eval_sine(&p->sine, t, &y, &dy);

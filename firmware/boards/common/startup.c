@@ -6,6 +6,7 @@
 #include "vectors.h"
 
 #include "../board.h"
+#include "contract.h"
 #include "cortex_m.h"
 
 #include <stdint.h>
@@ -86,4 +87,14 @@ void Reset_Handler(void)
 
     int rc = main();
     board_exit(rc);
+}
+
+/* The firmware's contract hook (common/contract.h): a broken contract is a fault, like an
+ * unexpected exception (a QEMU test fails at once; a board resets, the servo's torque off). */
+void contract_failed(const char *file, int line, const char *cond)
+{
+    (void)file;
+    (void)line;
+    (void)cond;
+    board_exit(BOARD_EXIT_FAULT);
 }
