@@ -7,31 +7,6 @@
 /* ---- Names ------------------------------------------------------------------------------------
  */
 
-const char *dxl_rc_str(dxl_rc rc)
-{
-    switch (rc) {
-    case DXL_OK:
-        return "ok";
-    case DXL_E_NOSPACE:
-        return "output buffer too small";
-    case DXL_E_BAD_ID:
-        return "ID out of range";
-    case DXL_E_BAD_ARG:
-        return "argument out of range";
-    case DXL_E_TOO_LONG:
-        return "packet too long for LEN";
-    case DXL_E_FORMAT:
-        return "malformed parameters";
-    case DXL_E_NOT_FOUND:
-        return "ID not listed";
-    case DXL_E_CRC:
-        return "bad running CRC";
-    case DXL_E_TRUNCATED:
-        return "reply truncated";
-    }
-    return "?";
-}
-
 const char *dxl_inst_str(uint8_t inst)
 {
     switch (inst) {

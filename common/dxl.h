@@ -19,7 +19,7 @@
  * - Addresses and lengths are control-table byte addresses and byte counts (uint16_t on the
  *   wire). Multi-byte values are little-endian (dxl_get_u16() etc.).
  * - Decoder events point into the decoder's buffer; they stay valid until the next call on that
- *   decoder (dxl_decoder_feed, _timeout, _reset). */
+ *   decoder (dxl_decoder_feed, _timeout). */
 #ifndef CILIUM_DXL_H
 #define CILIUM_DXL_H
 
@@ -112,8 +112,7 @@ typedef enum {
     DXL_E_TRUNCATED, /* fast reply parse: fewer bytes than the listed blocks need */
 } dxl_rc;
 
-/* Short English name of a result code, an instruction, a rejection reason ("?" if unknown). */
-const char *dxl_rc_str(dxl_rc rc);
+/* Short English name of an instruction ("?" if unknown); dxl_reject_str names a rejection. */
 const char *dxl_inst_str(uint8_t inst);
 
 /* True for the instruction codes of PROTOCOL.md 2.1 (including STATUS). */
@@ -381,9 +380,6 @@ typedef struct {
 /* Start a decoder on the caller's buffer buf[0..cap) (cap >= DXL_DECODER_MIN_CAP; packets larger
  * than cap are reported as DXL_REJECT_OVERFLOW and not delivered). Counters are zeroed. */
 dxl_rc dxl_decoder_init(dxl_decoder *d, uint8_t *buf, size_t cap);
-
-/* Drop any partial packet and buffered bytes (counters kept), e.g. after changing baud rate. */
-void dxl_decoder_reset(dxl_decoder *d);
 
 /* Feed in[0..n) (any chunking; in may be NULL when n is 0). Processing stops right after the
  * first event, which is stored in *ev (ev->kind == DXL_EV_NONE if none); returns the number of

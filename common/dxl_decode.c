@@ -107,14 +107,6 @@ dxl_rc dxl_decoder_init(dxl_decoder *d, uint8_t *buf, size_t cap)
     return DXL_OK;
 }
 
-void dxl_decoder_reset(dxl_decoder *d)
-{
-    d->len = d->need = d->pend_at = d->pend = d->stuffed = 0;
-    d->state = S_SYNC;
-    d->run = d->flags = 0;
-    d->idle = false;
-}
-
 bool dxl_decoder_busy(const dxl_decoder *d)
 {
     return d->state != S_SYNC || d->len != 0 || d->pend != 0;

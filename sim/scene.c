@@ -101,12 +101,6 @@ static int set_path(cJSON *tree, const char *path, cJSON *item)
     return -1;
 }
 
-int scene_set_number(cJSON *tree, const char *path, double v)
-{
-    cJSON *n = cJSON_CreateNumber(v);
-    return n ? set_path(tree, path, n) : -1;
-}
-
 /* ---- the context: which keys apply ---- */
 
 static int choice_index(const char *const *choices, const char *s)

@@ -67,8 +67,4 @@ int scene_build(const cJSON *tree, sim_model *m, scene_info *info);
 /* Build the parameters of a valid "beam" scene. Returns 0 or -1 with the message. */
 int scene_build_beam(const cJSON *tree, beam_params *p, char *err, size_t errlen);
 
-/* Set a number at key.path in the tree (objects created as needed): used for reference runs
- * and sweeps. Returns 0 or -1. */
-int scene_set_number(cJSON *tree, const char *path, double v);
-
 #endif
