@@ -1,6 +1,7 @@
 /* beam_run.c: time integration of the beam (CVODE BDF, banded analytic Jacobian) and the
  * observers of a run (see beam.h). */
 #include "beam.h"
+#include "cv_call.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -517,20 +518,20 @@ static int integrate(const beam_model *m, beam_data *d, const double *y0, double
     double *yv = N_VGetArrayPointer(y);
     for (int i = 0; i < n; i++)
         yv[i] = y0 ? y0[i] : 0.0;
-    if (CVodeInit(mem, cv_rhs, 0.0, y) || CVodeSStolerances(mem, p->rtol, p->atol) ||
-        CVodeSetUserData(mem, d) || CVodeSetLinearSolver(mem, LS, A) ||
-        CVodeSetJacFn(mem, cv_jac) || CVodeSetMaxNumSteps(mem, p->max_steps)) {
-        fail(err, errlen, "beam: CVODE set-up failed");
+    if (CV_CALL(CVodeInit(mem, cv_rhs, 0.0, y), err, errlen, "beam") ||
+        CV_CALL(CVodeSStolerances(mem, p->rtol, p->atol), err, errlen, "beam") ||
+        CV_CALL(CVodeSetUserData(mem, d), err, errlen, "beam") ||
+        CV_CALL(CVodeSetLinearSolver(mem, LS, A), err, errlen, "beam") ||
+        CV_CALL(CVodeSetJacFn(mem, cv_jac), err, errlen, "beam") ||
+        CV_CALL(CVodeSetMaxNumSteps(mem, p->max_steps), err, errlen, "beam"))
         goto done;
-    }
     /* The tanh laws change m'(kappa) tenfold within |kappa| < eps: a Jacobian kept for CVODE's
      * default 20-50 steps makes Newton fail (and the step shrink) ever more often as the grid
      * is refined. A fresh one every few steps is cheap here (banded, analytic). */
-    if (p->jacobian_every > 0 && (CVodeSetLSetupFrequency(mem, p->jacobian_every) ||
-                                  CVodeSetJacEvalFrequency(mem, p->jacobian_every))) {
-        fail(err, errlen, "beam: CVODE set-up failed (jacobian_every)");
+    if (p->jacobian_every > 0 &&
+        (CV_CALL(CVodeSetLSetupFrequency(mem, p->jacobian_every), err, errlen, "beam") ||
+         CV_CALL(CVodeSetJacEvalFrequency(mem, p->jacobian_every), err, errlen, "beam")))
         goto done;
-    }
     size_t nt = 0;
     if (tip_t) {
         tip_t[nt] = 0.0;
