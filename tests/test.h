@@ -1,11 +1,13 @@
 /* test.h: the tests' harness. CHECK macros that count and report where they failed, and
  * test_summary(), which prints the closing line "N passed, N failed" and gives the exit
- * status. Header-only; include it in exactly one translation unit per test executable. */
+ * status; test_read_file, the tests' one file reader. Header-only; include it in exactly one
+ * translation unit per test executable. */
 #ifndef CILIUM_TEST_H
 #define CILIUM_TEST_H
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 static int test_passed_count;
 static int test_failed_count;
@@ -41,6 +43,36 @@ static inline int test_record(int ok, const char *file, int line, const char *wh
         if (!test_record(check_a_ == check_b_, __FILE__, __LINE__, #a " == " #b))                  \
             fprintf(stderr, "    %lld vs %lld\n", check_a_, check_b_);                             \
     } while (0)
+
+/* The whole of a file, NUL-terminated, malloc'd (free it); NULL when it cannot be read.
+ * *len (may be NULL) gets its length. The one file reader of the tests. */
+static inline char *test_read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0;
+    char *b = malloc(cap);
+    while (b) {
+        n += fread(b + n, 1, cap - n - 1, f);
+        if (n + 1 < cap || ferror(f))
+            break;
+        char *nb = realloc(b, cap *= 2);
+        if (!nb)
+            free(b);
+        b = nb;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (!b || bad) {
+        free(b);
+        return NULL;
+    }
+    b[n] = 0;
+    if (len)
+        *len = n;
+    return b;
+}
 
 /* Print the closing line and return the process exit status. */
 static inline int test_summary(void)

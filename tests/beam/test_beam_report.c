@@ -9,23 +9,6 @@
 #include <string.h>
 #include <unistd.h>
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    fclose(f);
-    b[got] = 0;
-    if (len)
-        *len = got;
-    return b;
-}
-
 static size_t count_lines(const char *s)
 {
     size_t n = 0;
@@ -56,7 +39,7 @@ static void run_and_write(const char *dir, double ratio, int plots, beam_result 
     CHECK(rc == 0);
     char path[512];
     snprintf(path, sizeof path, "%s/summary.json", dir);
-    char *text = slurp(path, NULL);
+    char *text = test_read_file(path, NULL);
     CHECK(text != NULL);
     *sum = cJSON_Parse(text);
     CHECK(*sum != NULL);
@@ -89,22 +72,22 @@ int main(void)
 
     char path[512];
     snprintf(path, sizeof path, "%s/tip.csv", dir);
-    char *t = slurp(path, NULL);
+    char *t = test_read_file(path, NULL);
     CHECK_EQ(count_lines(t), 1 + 2 * 32 + 1);
     free(t);
     snprintf(path, sizeof path, "%s/envelope.csv", dir);
-    t = slurp(path, NULL);
+    t = test_read_file(path, NULL);
     CHECK_EQ(count_lines(t), 1 + 41);
     free(t);
     snprintf(path, sizeof path, "%s/snapshots.csv", dir);
-    t = slurp(path, NULL);
+    t = test_read_file(path, NULL);
     CHECK_EQ(count_lines(t), 1 + 33 * 41);
     free(t);
     const char *pngs[2] = { "beat.png", "centred.png" };
     for (int k = 0; k < 2; k++) {
         snprintf(path, sizeof path, "%s/%s", dir, pngs[k]);
         size_t len = 0;
-        t = slurp(path, &len);
+        t = test_read_file(path, &len);
         CHECK(t && len > 1000 && memcmp(t, "\x89PNG\r\n\x1a\n", 8) == 0);
         free(t);
         unlink(path);
@@ -131,7 +114,7 @@ int main(void)
         char spath[1024], sdir[] = "/tmp/beam_scene_XXXXXX";
         CHECK(mkdtemp(sdir) != NULL);
         snprintf(spath, sizeof spath, "%s/scenes/paper/beam-uniform.json", CILIUM_SOURCE_DIR);
-        char *stext = slurp(spath, NULL);
+        char *stext = test_read_file(spath, NULL);
         cJSON *scene = stext ? cJSON_Parse(stext) : NULL;
         free(stext);
         CHECK(scene != NULL);

@@ -160,21 +160,9 @@ static void many_links(void)
     finish(&r);
 }
 
-static char *read_text(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    static char buf[1 << 16];
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    return buf;
-}
-
 static void rig(void)
 {
-    const char *text = read_text(CILIUM_SOURCE_DIR "/scenes/rig.json");
+    char *text = test_read_file(CILIUM_SOURCE_DIR "/scenes/rig.json", NULL);
     CHECK(text != NULL);
     if (!text)
         return;
@@ -235,13 +223,14 @@ static void rig(void)
     run_scene("N = 20, E = 1e-4, stops at +-5 degrees (events)", paper, lim, 3, 60, &r);
     printf("  %ld events\n", r.stats.events);
     finish(&r);
+    free(text);
 }
 
 /* The rig driven by a constant-speed sweep (common/profile) through the measured-angle seam,
  * with zero blend time: the rate reverses instantly, a true corner, at every turn. */
 static void sweep_corners(void)
 {
-    const char *text = read_text(CILIUM_SOURCE_DIR "/scenes/rig.json");
+    char *text = test_read_file(CILIUM_SOURCE_DIR "/scenes/rig.json", NULL);
     if (!text)
         return;
     for (int blend_case = 0; blend_case < 2; blend_case++) {
@@ -254,7 +243,7 @@ static void sweep_corners(void)
         if (!t || scene_build(t, &m, &info)) {
             cJSON_Delete(t);
             stress_end();
-            return;
+            break;
         }
         cJSON_Delete(t);
         profile_params pp;
@@ -274,7 +263,7 @@ static void sweep_corners(void)
             sim_data_free(d);
             sim_model_free(&m);
             stress_end();
-            return;
+            break;
         }
         double a0, r0;
         profile_eval(&pp, 0.0, &a0, &r0);
@@ -305,6 +294,7 @@ static void sweep_corners(void)
         sim_model_free(&m);
         stress_end();
     }
+    free(text);
 }
 
 int main(void)
@@ -312,12 +302,11 @@ int main(void)
     /* CILIUM_STRESS_SCENE=FILE: run that one scene (e.g. one printed by test_stress_random) */
     const char *one = getenv("CILIUM_STRESS_SCENE");
     if (one && *one) {
-        static char text[1 << 16];
-        const char *t = read_text(one);
-        snprintf(text, sizeof text, "%s", t ? t : "");
+        char *text = test_read_file(one, NULL);
         run_result r;
-        run_scene(one, text, NULL, 0, 60, &r);
+        run_scene(one, text ? text : "", NULL, 0, 60, &r);
         finish(&r);
+        free(text);
         return test_summary();
     }
     printf("stress (links)%s\n", STRESS_SANITIZED ? ": sanitized build, scaled down" : "");
