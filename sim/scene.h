@@ -8,8 +8,11 @@
  *
  * Contract: the caller owns the cJSON tree (cJSON_Delete) and the sim_model
  * (sim_model_free); errors are returned as messages "FILE: key.path: what (got ...)" in a
- * caller buffer; nothing is printed; no global state (cJSON's error pointer is not used, so
- * scenes may be parsed from several threads). */
+ * caller buffer; nothing is printed. The parse position of a malformed file comes from
+ * cJSON_ParseWithLengthOpts's end pointer, never from cJSON's global error pointer; cJSON still
+ * writes that global (1.7.15 resets it on every parse and sets it on failure), so scenes are
+ * loaded from one thread at a time (cilium sweep loads every point's scene before it runs
+ * them in parallel). */
 #ifndef CILIUM_SCENE_H
 #define CILIUM_SCENE_H
 
