@@ -1,0 +1,22 @@
+# tests/flash: the OpenCR bootloader protocol (common/ocr.h), its emulator (sim/ocr_boot.h) and
+# `cilium flash` (host/flash/).
+cilium_add_test(test_ocr_codec SOURCES test_ocr_codec.c LIBS cilium_common)
+
+# The decoder's fuzz target, built as tests/dxl builds its own: a libFuzzer binary under clang
+# with the sanitizers (15 s from the committed seeds; new inputs go to the build folder), a
+# replay of the seeds elsewhere.
+set(ocr_sources ${CILIUM_SOURCE_DIR}/common/ocr.c)
+set(ocr_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+if(CMAKE_C_COMPILER_ID STREQUAL "Clang" AND CILIUM_SANITIZE)
+  set(ocr_new_inputs ${CMAKE_CURRENT_BINARY_DIR}/fuzz_new_inputs)
+  file(MAKE_DIRECTORY ${ocr_new_inputs})
+  cilium_add_test(fuzz_ocr_decoder SOURCES fuzz_ocr_decoder.c ${ocr_sources}
+    ARGS -max_total_time=15 -seed=1 -timeout=10 -print_final_stats=1 ${ocr_new_inputs} ${ocr_corpus}
+    TIMEOUT 120 LABELS fuzz)
+  target_compile_definitions(fuzz_ocr_decoder PRIVATE CILIUM_LIBFUZZER)
+  target_compile_options(fuzz_ocr_decoder PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_ocr_decoder PRIVATE -fsanitize=fuzzer)
+else()
+  cilium_add_test(fuzz_ocr_decoder SOURCES fuzz_ocr_decoder.c ${ocr_sources} ARGS ${ocr_corpus})
+endif()
+target_include_directories(fuzz_ocr_decoder PRIVATE ${CILIUM_SOURCE_DIR}/common)
