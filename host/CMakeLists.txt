@@ -8,6 +8,13 @@ endif()
 target_link_libraries(cilium_host ${cilium_host_SCOPE} cilium_sim cilium_common
   PkgConfig::SERIALPORT PkgConfig::PLPLOT PkgConfig::CJSON m)
 
+# host/flash/: `cilium flash` and the boards' virtual bootloaders (libelf reads ELF images).
+pkg_check_modules(LIBELF REQUIRED IMPORTED_TARGET libelf)
+file(GLOB flash_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flash/*.c)
+target_sources(cilium_host PRIVATE ${flash_sources})
+target_include_directories(cilium_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/flash)
+target_link_libraries(cilium_host PUBLIC PkgConfig::LIBELF)
+
 add_executable(cilium cilium.c)
 target_compile_options(cilium PRIVATE ${CILIUM_WARNINGS})
 target_compile_definitions(cilium PRIVATE _POSIX_C_SOURCE=200809L CILIUM_VERSION="${PROJECT_VERSION}")

@@ -3,6 +3,7 @@
  * failed, 2 bad usage or input (DESIGN.md section 4). */
 #include "cmd_bench.h"
 #include "cmd_drive.h"
+#include "cmd_flash.h"
 #include "cmd_replay.h"
 #include "cmd_mock.h"
 #include "cmd_ports.h"
@@ -30,6 +31,7 @@ static const cilium_command commands[] = {
     { "version", cmd_version, "print the version" },
     { "bench", cmd_bench, "benchmarks: run time against error, throughput" },
     { "mock", cmd_mock, "a virtual XL430 servo bus on a pty, unix socket or stdio" },
+    { "flash", cmd_flash, "write the firmware into an OpenCR (its bootloader, or dfu-util)" },
     { "ports", cmd_ports, "list serial ports (U2D2, OpenCR) with USB IDs and FTDI latency" },
     { "drive", cmd_drive, "drive a servo with a scene's profile, simulator in lockstep" },
     { "replay", cmd_replay, "re-run the lockstep simulators from a drive log, bit for bit" },

@@ -4,6 +4,8 @@
 #define _GNU_SOURCE
 #include "cmd_mock.h"
 
+#include "cmd_flash.h"
+
 #include "servo.h"
 
 #include <errno.h>
@@ -45,6 +47,8 @@ static void usage(FILE *f)
         "usage: cilium mock [--id N]... [--baud B] [--link PATH] [--fault NAME[=ARG]]...\n"
         "                   [--ideal] [--supply V] [--boot-ms MS] [--byte-gap-ms MS] [--log PATH]\n"
         "                   [--pty | --listen SOCKPATH | --connect SOCKPATH | --stdio]\n"
+        "       cilium mock --board opencr ...   (a virtual OpenCR bootloader: --board opencr\n"
+        "                                        --help)\n"
         "\n"
         "A virtual Dynamixel XL430-W250 bus speaking Protocol 2.0.\n"
         "  --id N          a servo with ID N (0..252); repeat for several (default: 1)\n"
@@ -370,6 +374,10 @@ int cmd_mock(int argc, char **argv)
         { "log", required_argument, NULL, 'g' },
         { NULL, 0, NULL, 0 },
     };
+    /* --board NAME: a board's bootloader instead of the servo bus (host/flash/). */
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--board") || !strncmp(argv[i], "--board=", 8))
+            return flash_mock_board(argc, argv);
     uint8_t ids[SERVO_MAX_UNITS];
     size_t nids = 0;
     uint32_t bps = 57600;

@@ -13,7 +13,7 @@ packages=(
   qemu-system-arm
   python3
   libomp-dev libopenmpi-dev openmpi-bin
-  dfu-util
+  dfu-util libelf-dev
 )
 
 missing=()

@@ -20,3 +20,12 @@ else()
   cilium_add_test(fuzz_ocr_decoder SOURCES fuzz_ocr_decoder.c ${ocr_sources} ARGS ${ocr_corpus})
 endif()
 target_include_directories(fuzz_ocr_decoder PRIVATE ${CILIUM_SOURCE_DIR}/common)
+
+# The virtual bootloader, quirk by quirk.
+cilium_add_test(test_ocr_boot SOURCES test_ocr_boot.c LIBS cilium_sim)
+
+# The upload sequence against the emulator in-process on a virtual clock, with every fault;
+# the real fw_opencr.bin/.elf from the firmware preset's build folder when it is there.
+cilium_add_test(test_flash_emulated SOURCES test_flash_emulated.c LIBS cilium_host)
+target_compile_definitions(test_flash_emulated PRIVATE
+                           CILIUM_FW_DIR="${CILIUM_FIRMWARE_BUILD_DIR}")

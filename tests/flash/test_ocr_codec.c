@@ -82,6 +82,12 @@ static void test_checksums(void)
     CHECK_EQ(ocr_sum(0, b, 4), 0x1FC);
     /* The accumulator folds: two halves give the whole. */
     CHECK_EQ(ocr_sum(ocr_sum(0, b, 2), b + 2, 2), 0x1FC);
+    /* Its blind spot: after 08 the sum is 0x10 (bit 4 set), and then 10 and 00 both leave
+     * 0x10: (0x10 ^ 0x10) + 0x10 = (0x10 ^ 0x00) + 0x00. A flipped bit goes unseen whenever
+     * the running sum has that bit equal to the byte's. */
+    static const uint8_t x[] = { 0x08, 0x10 }, y[] = { 0x08, 0x00 };
+    CHECK_EQ(ocr_sum(0, x, 2), 0x10);
+    CHECK_EQ(ocr_sum(0, y, 2), 0x10);
 }
 
 static void test_worked_example(void)
