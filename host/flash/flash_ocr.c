@@ -65,11 +65,13 @@ static int send_msg(ctx *c, const ocr_msg *m)
 }
 
 /* Wait up to timeout_ms for a frame answering request `id`: an ACK with msg_id = id, or for
- * READ_BLOCK a READ_PACKET. 1 got it (in *reply), 0 timeout, <0 the transport failed. */
+ * READ_BLOCK a READ_PACKET. 1 got it (in *reply), 0 timeout or a damaged frame came instead,
+ * <0 the transport failed. */
 static int await_reply(ctx *c, uint8_t id, uint32_t timeout_ms, ocr_msg *reply)
 {
     uint64_t deadline = c->t->now_us(c->t->ctx) + (uint64_t)timeout_ms * 1000u;
     uint8_t buf[512];
+    bool damaged = false;
     for (;;) {
         size_t got = 0;
         int r = c->t->read(c->t->ctx, buf, sizeof buf, &got, deadline);
@@ -90,6 +92,12 @@ static int await_reply(ctx *c, uint8_t id, uint32_t timeout_ms, ocr_msg *reply)
             left -= used;
             if (ev.kind == OCR_EV_NONE)
                 break;
+            if (ev.kind == OCR_EV_REJECT && ev.reason != OCR_REJECT_TRUNCATED) {
+                /* A damaged frame: most likely the reply. Ask again now rather than at the
+                 * timeout (every request here may be repeated). */
+                damaged = true;
+                continue;
+            }
             if (ev.kind != OCR_EV_FRAME || !ev.frame.known)
                 continue;
             c->saw_frame = true;
@@ -101,6 +109,8 @@ static int await_reply(ctx *c, uint8_t id, uint32_t timeout_ms, ocr_msg *reply)
                 return 1;
             }
         }
+        if (damaged)
+            return 0;
         if (got == 0 && c->t->now_us(c->t->ctx) >= deadline)
             return 0;
     }

@@ -29,3 +29,20 @@ cilium_add_test(test_ocr_boot SOURCES test_ocr_boot.c LIBS cilium_sim)
 cilium_add_test(test_flash_emulated SOURCES test_flash_emulated.c LIBS cilium_host)
 target_compile_definitions(test_flash_emulated PRIVATE
                            CILIUM_FW_DIR="${CILIUM_FIRMWARE_BUILD_DIR}")
+
+# `cilium flash` as a user runs it, against `cilium mock --board opencr` on a pty and a fake
+# dfu-util; then the real firmware images end to end (skipped until the firmware preset built
+# them).
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_flash_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_flash_cli.py
+                   $<TARGET_FILE:cilium>)
+  set_tests_properties(test_flash_cli PROPERTIES TIMEOUT 120 LABELS pty)
+  if(CILIUM_FIRMWARE_BUILD_DIR)
+    add_test(NAME test_flash_firmware
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_flash_cli.py
+                     $<TARGET_FILE:cilium> --firmware ${CILIUM_FIRMWARE_BUILD_DIR})
+    set_tests_properties(test_flash_firmware PROPERTIES TIMEOUT 60 LABELS "pty;firmware"
+                         SKIP_RETURN_CODE 77)
+  endif()
+endif()
