@@ -121,3 +121,28 @@ find_program(DFU_UTIL dfu-util)
 add_custom_target(flash-opencr
   COMMAND ${DFU_UTIL} -d 0483:df11 -a 0 -s 0x08040000:leave -D ${CMAKE_BINARY_DIR}/fw_opencr.bin
   DEPENDS opencr_bin USES_TERMINAL VERBATIM)
+
+# The hand-off test (tests/flash/test_handoff.py): the an500 application linked at 0x40000 and
+# a first stage at 0 that enters it as the OpenCR bootloader does (SysTick running,
+# interrupts enabled, pending exceptions, VTOR set), in two variants: live (the application's
+# handlers run before its reset handler) and masked (BASEPRI masks a pending SysTick).
+fw_image(fw_handoff_app_mps2_an500 SOURCES ${FW_DIR}/boards/mps2/mps2.c ${FW_APP_SOURCES}
+         ${FW_COMMON_SOURCES} ARCH ${ARCH_M7} LD ${FW_DIR}/boards/handoff/app.ld
+         DEFINES BOARD_MPS2_AN500 FLASH_BUDGET 49152 RAM_BUDGET 24576)
+set_source_files_properties(${FW_COMMON_SOURCES} TARGET_DIRECTORY fw_handoff_app_mps2_an500
+                            PROPERTIES COMPILE_OPTIONS "-Wconversion;-ffreestanding")
+foreach(variant live:1 masked:0)
+  string(REPLACE ":" ";" pair ${variant})
+  list(GET pair 0 name)
+  list(GET pair 1 live)
+  set(t fw_handoff_${name}_mps2_an500)
+  add_executable(${t} ${FW_DIR}/boards/handoff/stage1.c)
+  set_target_properties(${t} PROPERTIES SUFFIX ".elf" RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                        LINK_DEPENDS "${FW_DIR}/boards/handoff/stage1.ld")
+  target_compile_options(${t} PRIVATE ${ARCH_M7} ${FW_FLAGS} ${FW_WARNINGS})
+  target_compile_definitions(${t} PRIVATE HANDOFF_LIVE=${live})
+  target_include_directories(${t} PRIVATE ${FW_DIR}/boards/common)
+  target_link_options(${t} PRIVATE ${ARCH_M7} -T ${FW_DIR}/boards/handoff/stage1.ld
+                      -L ${FW_DIR}/boards/common -Wl,--gc-sections -nostartfiles
+                      -specs=nano.specs -specs=nosys.specs)
+endforeach()

@@ -46,3 +46,16 @@ if(Python3_Interpreter_FOUND)
                          SKIP_RETURN_CODE 77)
   endif()
 endif()
+
+# The hand-off: the an500 application entered as the OpenCR bootloader enters it (a first stage
+# in firmware/boards/handoff/), under QEMU; skipped until the firmware preset built the images.
+find_program(QEMU_SYSTEM_ARM qemu-system-arm)
+if(Python3_Interpreter_FOUND AND QEMU_SYSTEM_ARM AND CILIUM_FIRMWARE_BUILD_DIR)
+  foreach(variant live masked)
+    add_test(NAME test_handoff_${variant}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_handoff.py
+                     ${CILIUM_FIRMWARE_BUILD_DIR} ${variant})
+    set_tests_properties(test_handoff_${variant} PROPERTIES TIMEOUT 40
+                         LABELS "firmware;qemu" SKIP_RETURN_CODE 77)
+  endforeach()
+endif()

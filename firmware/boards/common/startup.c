@@ -1,6 +1,7 @@
 /* startup.c: vector table and reset handler, the same for every Cortex-M board. Reset masks
- * interrupts and stops what a bootloader may have left running, copies .data from flash,
- * zeroes .bss, enables the FPU when the build uses one, points VTOR at this table (the
+ * interrupts and stops what a bootloader may have left running (SysTick, external interrupts,
+ * a pending SysTick or PendSV, a BASEPRI mask; tests/flash/test_handoff.py), copies .data from
+ * flash, zeroes .bss, enables the FPU when the build uses one, points VTOR at this table (the
  * OpenCR bootloader leaves it at its own) and calls main(). Symbols come
  * from boards/common/sections.ld. */
 #include "vectors.h"
@@ -63,7 +64,10 @@ __attribute__((section(".isr_vector"), used)) static const vector_t vector_table
 _Static_assert(sizeof vector_table / sizeof vector_table[0] == 16 + VECTORS_IRQ_COUNT,
                "vector table size");
 
-#define CM_SCB_VTOR 0xE000ED08u
+#define CM_SCB_VTOR           0xE000ED08u
+#define CM_SCB_ICSR           0xE000ED04u
+#define CM_SCB_ICSR_PENDSTCLR (1u << 25)
+#define CM_SCB_ICSR_PENDSVCLR (1u << 27)
 
 void Reset_Handler(void)
 {
@@ -71,6 +75,14 @@ void Reset_Handler(void)
      * mask them until board_init() has set up its own. */
     cm_irq_disable();
     cm_quiesce();
+    /* A SysTick or PendSV left pending by the bootloader's timebase would fire as soon as
+     * board_init() enables interrupts; stopping SysTick does not clear it. */
+    *cm_reg(CM_SCB_ICSR) = CM_SCB_ICSR_PENDSTCLR | CM_SCB_ICSR_PENDSVCLR;
+#if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
+    /* A BASEPRI left set masks SysTick for good: board_millis() would never advance (the
+     * hand-off test's masked variant froze at 0 ms without this). ARMv6-M has no BASEPRI. */
+    __asm volatile("msr basepri, %0" ::"r"(0u) : "memory");
+#endif
     /* .data: initial values from flash; .bss: zero. */
     size_t data_bytes = (size_t)((uintptr_t)_edata - (uintptr_t)_sdata);
     memcpy(_sdata, _sidata, data_bytes);
