@@ -105,7 +105,8 @@ fw_board(mps2_an385_m0p ARCH ${ARCH_M0P} DEFINES BOARD_MPS2_AN385
          SOURCES ${FW_DIR}/boards/mps2/mps2.c LD ${FW_DIR}/boards/mps2_an385/memory.ld
          FLASH_BUDGET 65536 RAM_BUDGET 24576)
 fw_board(opencr ARCH ${ARCH_M7} DEFINES BOARD_OPENCR
-         SOURCES ${FW_DIR}/boards/opencr/opencr.c LD ${FW_DIR}/boards/opencr/memory.ld
+         SOURCES ${FW_DIR}/boards/opencr/opencr.c ${FW_DIR}/boards/opencr/opencr_reset.c
+         LD ${FW_DIR}/boards/opencr/memory.ld
          FLASH_BUDGET 49152 RAM_BUDGET 24576)
 
 # OpenCR: raw binary and the flash command (dfu-util from Debian; the ROBOTIS bootloader's

@@ -681,6 +681,8 @@ static void cmd_status(void)
     fw_line_key_u32(&l, "k", app.k);
     fw_line_key_u32(&l, "ms", board_millis());
     fw_line_key_str(&l, "torque", app.torque_on ? "on" : "off");
+    if (board_reset_cause())
+        fw_line_key_str(&l, "reset", board_reset_cause());
     fw_link_send(&l);
     fw_line_clear(&l);
     fw_line_str(&l, "COUNTERS");
@@ -780,6 +782,8 @@ void fw_run(void)
     fw_line_str(&l, "BOOT cilium-fw " CILIUM_FW_VERSION);
     fw_line_key_str(&l, "board", board_name());
     fw_line_key_u32(&l, "watchdog_ms", FW_WATCHDOG_MS);
+    if (board_reset_cause())
+        fw_line_key_str(&l, "reset", board_reset_cause());
     fw_link_send(&l);
 
     char line[FW_LINE_MAX + 1];

@@ -39,6 +39,11 @@ void board_init(uint32_t bus_baud);
 /* The board's name, for the BOOT line ("mps2_an500", "mps2_an385", "opencr"). */
 const char *board_name(void);
 
+/* Why the board last reset ("pin", "power-on", "software", "watchdog", ...), or NULL when the
+ * board cannot tell (the QEMU boards). OpenCR: from RCC_CSR, read and cleared by board_init
+ * (boards/opencr/opencr_reset.h). */
+const char *board_reset_cause(void);
+
 /* Milliseconds since board_init (1 kHz SysTick). ISR-safe. */
 uint32_t board_millis(void);
 

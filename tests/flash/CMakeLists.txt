@@ -59,3 +59,8 @@ if(Python3_Interpreter_FOUND AND QEMU_SYSTEM_ARM AND CILIUM_FIRMWARE_BUILD_DIR)
                          LABELS "firmware;qemu" SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+
+# The OpenCR's reset cause from RCC_CSR (the board code, compiled for the host).
+cilium_add_test(test_opencr_reset SOURCES test_opencr_reset.c
+                ${CILIUM_SOURCE_DIR}/firmware/boards/opencr/opencr_reset.c)
+target_include_directories(test_opencr_reset PRIVATE ${CILIUM_SOURCE_DIR}/firmware/boards/opencr)

@@ -117,6 +117,11 @@ void board_init(uint32_t bus_baud)
     cm_irq_enable();
 }
 
+const char *board_reset_cause(void)
+{
+    return NULL; /* the QEMU machines have no reset flags; their watchdog ends the run */
+}
+
 const char *board_name(void)
 {
 #if defined(BOARD_MPS2_AN500)

@@ -14,6 +14,7 @@
  *  - LED: PG12 (USER LED 1, active low).
  *  - Watchdog: IWDG on the 32 kHz LSI. board_exit() resets (SCB AIRCR). */
 #include "../board.h"
+#include "opencr_reset.h"
 #include "../common/cortex_m.h"
 #include "../common/board_rx.h"
 #include "../common/vectors.h"
@@ -27,6 +28,7 @@
 #define RCC_AHB1ENR         (RCC_BASE + 0x30u)
 #define RCC_APB1ENR         (RCC_BASE + 0x40u)
 #define RCC_APB2ENR         (RCC_BASE + 0x44u)
+#define RCC_CSR             (RCC_BASE + 0x74u)
 #define RCC_CR_HSEON        (1u << 16)
 #define RCC_CR_HSERDY       (1u << 17)
 #define RCC_CR_PLLON        (1u << 24)
@@ -234,8 +236,18 @@ static void usart_send(uint32_t base, const uint8_t *buf, size_t n)
     }
 }
 
+/* RCC_CSR as found at start (the flags are cleared right after: opencr_reset.h). */
+static uint32_t reset_csr;
+
+const char *board_reset_cause(void)
+{
+    return opencr_reset_cause(reset_csr);
+}
+
 void board_init(uint32_t bus_baud)
 {
+    reset_csr = *reg(RCC_CSR);
+    *reg(RCC_CSR) |= OPENCR_RCC_CSR_RMVF;
     clock_init();
     *reg(RCC_AHB1ENR) |= RCC_AHB1ENR_GPIOC | RCC_AHB1ENR_GPIOF | RCC_AHB1ENR_GPIOG;
     *reg(RCC_APB1ENR) |= RCC_APB1ENR_USART3;
