@@ -139,8 +139,10 @@ static int via_bootloader(const flash_image *img, const char *port, bool dry_run
     bus_host *h = bus_host_open(port, 115200, err, sizeof err);
     if (!h) {
         fprintf(stderr,
-                "cilium flash: no board on %s: %s. Is the OpenCR plugged in? `cilium ports` "
-                "lists the serial ports (its bootloader is USB 0483:5740)\n",
+                "cilium flash: no board on %s: %s. Is the OpenCR plugged in, in its "
+                "bootloader? The cilium firmware has no USB port of its own: hold SW2 and "
+                "press RESET, and the bootloader's port (USB 0483:5740, usually /dev/ttyACM0) "
+                "appears; `cilium ports` lists the serial ports\n",
                 port, err);
         return 1;
     }
