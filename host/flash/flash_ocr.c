@@ -457,7 +457,7 @@ flash_result flash_ocr_run(const bus_transport *t, const char *port, const uint8
                            size_t size, const flash_ocr_opts *o, flash_ocr_report *rep, char *err,
                            size_t errcap)
 {
-    static ctx c; /* the decoder is large; one run at a time */
+    ctx c;
     memset(&c, 0, sizeof c);
     memset(rep, 0, sizeof *rep);
     c.t = t;
@@ -472,7 +472,7 @@ flash_result flash_ocr_run(const bus_transport *t, const char *port, const uint8
     ocr_decoder_init(&c.dec);
     if (size == 0 || size % 16u || size > OCR_APP_SIZE) {
         snprintf(err, errcap, "image size %zu: not a multiple of 16 in 16..%u", size, OCR_APP_SIZE);
-        return FLASH_E_BOARD;
+        return FLASH_E_ARG;
     }
     rep->sum = ocr_sum(0, img, size);
     uint32_t chunks = (uint32_t)((size + FLASH_OCR_CHUNK - 1u) / FLASH_OCR_CHUNK);

@@ -43,6 +43,7 @@ typedef enum {
     FLASH_E_VERIFY,      /* the board's checksum differs from the image's */
     FLASH_E_VANISHED,    /* the port failed: the board went away */
     FLASH_E_STOPPED,     /* the board stopped answering in the middle */
+    FLASH_E_ARG,         /* the image size is not a multiple of 16 in 16 .. 768 KiB */
 } flash_result;
 
 typedef enum {

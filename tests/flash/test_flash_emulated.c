@@ -190,6 +190,10 @@ static void test_modes(void)
     CHECK(flash_is(img, 20000));
     CHECK_EQ(board.state, OCR_BOOT_LOADER);
     CHECK_EQ(board.counters.jumps, 0);
+    /* A size the bootloader would round: refused before the port is touched. */
+    uint32_t writes = link_state.writes;
+    CHECK_EQ(run(img, 20001, false, false), FLASH_E_ARG);
+    CHECK_EQ(link_state.writes, writes);
     /* Another board's bootloader is refused before anything is erased. */
     ocr_boot_init(&board, NULL);
     snprintf(board.name, sizeof board.name, "OpenRB-150");
