@@ -251,8 +251,11 @@ static void handle(ocr_boot *b, const ocr_frame *f, uint64_t now)
     }
     case OCR_MSG_VERIFY: {
         b->counters.verifies++;
+        /* The board would read on past its flash (and fault); here the sum stops at the
+         * region's end. */
+        uint32_t n = m->u.verify.length < OCR_APP_SIZE ? m->u.verify.length : OCR_APP_SIZE;
         uint32_t c = 0;
-        for (uint32_t i = 0; i < m->u.verify.length; i++) {
+        for (uint32_t i = 0; i < n; i++) {
             uint8_t v = ocr_boot_read(b, i);
             c = (c ^ v) + v;
         }

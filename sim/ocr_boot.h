@@ -20,7 +20,8 @@
  *    a word past the region is err 0x0014);
  *  - ERASE(length): err 0x0018 beyond 768 KiB, else ceil(length / 256 KiB) sectors from 5;
  *  - VERIFY(length, sum): the accumulator of ocr_sum() over the region from its start, answered
- *    in data[0..3], err 0x0019 on a mismatch;
+ *    in data[0..3], err 0x0019 on a mismatch (a length past the region sums the region only;
+ *    the board would read on and fault);
  *  - READ_BLOCK: a READ_PACKET with addr, length (its low byte) and up to 128 bytes of flash;
  *  - JUMP_TO_FW: silence and the application running when the first word is not blank; an ACK
  *    (when resp = 1) and still the bootloader when it is;

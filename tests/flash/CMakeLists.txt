@@ -64,3 +64,22 @@ endif()
 cilium_add_test(test_opencr_reset SOURCES test_opencr_reset.c
                 ${CILIUM_SOURCE_DIR}/firmware/boards/opencr/opencr_reset.c)
 target_include_directories(test_opencr_reset PRIVATE ${CILIUM_SOURCE_DIR}/firmware/boards/opencr)
+
+# The emulator's fuzz target: well-framed requests with arbitrary fields (see the file), the
+# same build scheme as the decoder's.
+set(boot_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus_boot)
+if(CMAKE_C_COMPILER_ID STREQUAL "Clang" AND CILIUM_SANITIZE)
+  set(boot_new_inputs ${CMAKE_CURRENT_BINARY_DIR}/fuzz_boot_new_inputs)
+  file(MAKE_DIRECTORY ${boot_new_inputs})
+  cilium_add_test(fuzz_ocr_boot SOURCES fuzz_ocr_boot.c ${ocr_sources}
+    ${CILIUM_SOURCE_DIR}/sim/ocr_boot.c
+    ARGS -max_total_time=15 -seed=1 -timeout=10 -print_final_stats=1 ${boot_new_inputs} ${boot_corpus}
+    TIMEOUT 120 LABELS fuzz)
+  target_compile_definitions(fuzz_ocr_boot PRIVATE CILIUM_LIBFUZZER)
+  target_compile_options(fuzz_ocr_boot PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_ocr_boot PRIVATE -fsanitize=fuzzer)
+else()
+  cilium_add_test(fuzz_ocr_boot SOURCES fuzz_ocr_boot.c ${ocr_sources}
+    ${CILIUM_SOURCE_DIR}/sim/ocr_boot.c ARGS ${boot_corpus})
+endif()
+target_include_directories(fuzz_ocr_boot PRIVATE ${CILIUM_SOURCE_DIR}/common ${CILIUM_SOURCE_DIR}/sim)
