@@ -33,7 +33,8 @@ static void usage(FILE *f)
             "  --via ROUTE    bootloader (default): the ROBOTIS bootloader's protocol on PORT;\n"
             "                 dfu: the STM32 ROM DFU loader with dfu-util (BOOT0 held at reset)\n"
             "  --dry-run      check the image and ask the board its name and version; write\n"
-            "                 nothing (dfu: print the dfu-util command)\n"
+            "                 nothing (without --port: the image checks alone; dfu: print\n"
+            "                 the dfu-util command)\n"
             "  --no-jump      stay in the bootloader afterwards (the image starts at RESET)\n"
             "Exit status: 0 flashed, 1 the flash failed, 2 bad usage or image.\n");
 }
@@ -235,7 +236,7 @@ int cmd_flash(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    if (!dfu && !port) {
+    if (!dfu && !port && !dry_run) {
         fprintf(stderr, "cilium flash: --port PORT is needed (the OpenCR's USB port, e.g. "
                         "/dev/ttyACM0; `cilium ports` lists them), or --via dfu\n");
         return 2;
@@ -259,7 +260,17 @@ int cmd_flash(int argc, char **argv)
     fprintf(stderr, "cilium flash: %s: %zu bytes%s, stack 0x%08X, reset 0x%08X\n", path,
             img.raw_size, img.from_elf ? " (from the ELF)" : "", (unsigned)img.initial_sp,
             (unsigned)img.reset_vector);
-    int rc = dfu ? via_dfu(&img, path, dry_run) : via_bootloader(&img, port, dry_run, no_jump);
+    int rc;
+    if (!dfu && !port) {
+        /* --dry-run without a port: the image checks alone. */
+        printf("image OK: %zu bytes for 0x%08X (%zu padded to %u), checksum 0x%08X; no port "
+               "given, the board was not asked\n",
+               img.raw_size, OCR_APP_ADDR, img.size, FLASH_IMAGE_ALIGN,
+               (unsigned)ocr_sum(0, img.data, img.size));
+        rc = 0;
+    } else {
+        rc = dfu ? via_dfu(&img, path, dry_run) : via_bootloader(&img, port, dry_run, no_jump);
+    }
     flash_image_free(&img);
     return rc;
 }

@@ -169,6 +169,13 @@ def usage_tests():
     check(r.returncode == 2 and "no IMAGE" in r.stderr, "no image: exit 2", r.stderr)
     r = flash("x.bin")
     check(r.returncode == 2 and "--port" in r.stderr, "no port: exit 2", r.stderr)
+    good = write("good.bin", image(1000))
+    r = flash("--dry-run", good)
+    check(r.returncode == 0 and "image OK: 1000 bytes" in r.stdout and "1008 padded" in r.stdout,
+          "--dry-run without a port: the image checks alone", r.stdout + r.stderr)
+    r = flash("--dry-run", write("bad.bin", image(1000, rv=0x08040200)))
+    check(r.returncode == 2 and "Thumb bit" in r.stderr, "--dry-run of a bad image: exit 2",
+          r.stderr)
     r = flash("--port", "/dev/null", "--board", "openrb", "x.bin")
     check(r.returncode == 2 and "only opencr" in r.stderr, "other board: exit 2", r.stderr)
     r = flash("--via", "jtag", "x.bin")
