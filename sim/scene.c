@@ -142,6 +142,10 @@ static unsigned context_of(const cJSON *t)
                                                                              : SCENE_C_EVENTS;
     c |= si && strcmp(selector(t, "fluid.coefficients", beam), "ratio") ? SCENE_C_SLENDER
                                                                         : SCENE_C_RATIO;
+    const char *prof = selector(t, "actuation.profile", beam);
+    c |= !strcmp(prof, "sweep")     ? SCENE_C_SWEEP
+         : !strcmp(prof, "sampled") ? SCENE_C_SAMPLED
+                                    : SCENE_C_SINE;
     const char *lin = selector(t, "solver.linear", beam);
     c |= !strcmp(lin, "dense")     ? SCENE_C_LIN_DENSE
          : !strcmp(lin, "band")    ? SCENE_C_LIN_BAND
@@ -317,6 +321,106 @@ static size_t link_lengths(const cJSON *t, double *h)
     return n;
 }
 
+int scene_read_samples(const char *path, double **out, size_t *n_out, char *err, size_t errlen)
+{
+    *out = NULL;
+    *n_out = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    /* rows t,angle after one header line; at most SCENE_MAX_SAMPLES of them */
+    size_t cap = 256, n = 0;
+    double *tv = malloc(2 * cap * sizeof(double));
+    char line[256];
+    long lineno = 0;
+    int rc = tv ? 0 : -1;
+    if (!tv)
+        snprintf(err, errlen, "out of memory");
+    while (rc == 0 && fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n') {
+            snprintf(err, errlen, "%s:%ld: line longer than %zu bytes", path, lineno,
+                     sizeof line - 2);
+            rc = -1;
+            break;
+        }
+        if (lineno == 1)
+            continue; /* the header */
+        char *p = line, *end;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\n' || *p == '\r' || !*p)
+            continue;
+        double x[2];
+        for (int k = 0; k < 2 && rc == 0; k++) {
+            errno = 0;
+            x[k] = strtod(p, &end);
+            if (end == p || !isfinite(x[k]) || (errno == ERANGE && fabs(x[k]) < 1.0)) {
+                snprintf(err, errlen, "%s:%ld: column %d is not a finite number", path, lineno,
+                         k + 1);
+                rc = -1;
+            }
+            p = end;
+            while (*p == ' ' || *p == '\t')
+                p++;
+            if (rc == 0 && k == 0 && *p++ != ',') {
+                snprintf(err, errlen, "%s:%ld: wants t,angle", path, lineno);
+                rc = -1;
+            }
+        }
+        if (rc)
+            break;
+        if (*p && *p != '\n' && *p != '\r') {
+            snprintf(err, errlen, "%s:%ld: wants two columns, t,angle", path, lineno);
+            rc = -1;
+            break;
+        }
+        if (n && !(x[0] > tv[2 * (n - 1)])) {
+            snprintf(err, errlen, "%s:%ld: t must increase (%.17g after %.17g)", path, lineno, x[0],
+                     tv[2 * (n - 1)]);
+            rc = -1;
+            break;
+        }
+        if (n == SCENE_MAX_SAMPLES) {
+            snprintf(err, errlen, "%s:%ld: more than %d samples", path, lineno, SCENE_MAX_SAMPLES);
+            rc = -1;
+            break;
+        }
+        if (n == cap) {
+            double *nt = realloc(tv, 4 * cap * sizeof(double));
+            if (!nt) {
+                snprintf(err, errlen, "out of memory");
+                rc = -1;
+                break;
+            }
+            tv = nt;
+            cap *= 2;
+        }
+        tv[2 * n] = x[0];
+        tv[2 * n + 1] = x[1];
+        n++;
+    }
+    if (rc == 0 && ferror(f)) {
+        snprintf(err, errlen, "%s: cannot read", path);
+        rc = -1;
+    }
+    fclose(f);
+    if (rc == 0 && n < 2) {
+        snprintf(err, errlen, "%s: needs at least 2 samples (has %zu)", path, n);
+        rc = -1;
+    }
+    if (rc) {
+        free(tv);
+        return -1;
+    }
+    *out = tv;
+    *n_out = n;
+    return 0;
+}
+
 /* Checks between keys, after every key's own. */
 static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *info)
 {
@@ -335,12 +439,16 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
             return fail(v, "filament.order", "must be 2 or 4 (got %g)", order);
         if (order == 4.0 && grid < 12.0)
             return fail(v, "filament.grid", "must be >= 12 for order 4 (got %g)", grid);
+        if (!(ctx & SCENE_C_SINE))
+            return fail(v, "actuation.profile", "the beam model is driven by \"sine\" only");
     }
 
     /* required keys: those that apply and have no default */
     static const char *const required[] = { "filament.stiffness.E_L",  "filament.stiffness.E_R",
                                             "filament.limits.min_deg", "filament.limits.max_deg",
-                                            "filament.radius",         "fluid.viscosity" };
+                                            "filament.radius",         "fluid.viscosity",
+                                            "actuation.from",          "actuation.to",
+                                            "actuation.speed",         "actuation.file" };
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         const scene_key *k = scene_schema_find(required[i]);
         if (scene_schema_applies(k, ctx) && !get_path(t, required[i]))
@@ -360,6 +468,34 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
 
     if (beam)
         return 0;
+
+    /* the drive: a sweep's turns must fit, a sampled drive's file must hold samples */
+    if (ctx & SCENE_C_SWEEP) {
+        profile_params pp = profile_sine_default(0.0, 1.0);
+        pp.kind = PROFILE_SWEEP;
+        pp.sweep.from = num(t, "actuation.from", 0);
+        pp.sweep.to = num(t, "actuation.to", 0);
+        pp.sweep.speed = num(t, "actuation.speed", 0);
+        pp.sweep.blend = num(t, "actuation.blend", 0);
+        profile_error pe = profile_check(&pp, NULL);
+        if (pe == PROFILE_BAD_SWEEP_ANGLES)
+            return fail(v, "actuation.to", "must differ from actuation.from (both %g)",
+                        pp.sweep.from);
+        if (pe == PROFILE_BAD_BLEND)
+            return fail(v, "actuation.blend", "must be at most 2 |to - from| / speed = %g (got %g)",
+                        2.0 * fabs(pp.sweep.to - pp.sweep.from) / pp.sweep.speed, pp.sweep.blend);
+        if (pe != PROFILE_OK)
+            return fail(v, "actuation", "%s", profile_error_str(pe));
+    }
+    if (ctx & SCENE_C_SAMPLED) {
+        double *ts = NULL;
+        size_t n = 0;
+        char why[300];
+        if (scene_read_samples(get_path(t, "actuation.file")->valuestring, &ts, &n, why,
+                               sizeof why))
+            return fail(v, "actuation.file", "%s", why);
+        free(ts);
+    }
 
     /* geometry: link_lengths beside links or length must agree with them */
     const cJSON *ll = get_path(t, "filament.link_lengths");
@@ -451,7 +587,8 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
                                              "filament.stiffness.law",
                                              "filament.limits.method",
                                              "fluid.coefficients",
-                                             "solver.linear" };
+                                             "solver.linear",
+                                             "actuation.profile" };
     for (size_t i = 0; i < sizeof selectors / sizeof selectors[0]; i++) {
         const cJSON *n = get_path(t, selectors[i]);
         if (n && check_value(&v, scene_schema_find(selectors[i]), n, 0))
@@ -666,9 +803,28 @@ static int fill_defaults(cJSON *t, unsigned ctx)
     return 0;
 }
 
-cJSON *scene_parse_length(const char *name, const char *text, size_t len,
-                          const char *const *overrides, size_t n_overrides, char *err,
-                          size_t errlen)
+/* A sampled drive's file named in the scene file is relative to the scene file's folder
+ * (dir, with its trailing '/'; NULL or "": the working directory): rewritten as a path from the
+ * working directory, so the effective scene names the file it read. */
+static int resolve_file(cJSON *tree, const char *dir)
+{
+    cJSON *f = get_path(tree, "actuation.file");
+    if (!cJSON_IsString(f) || f->valuestring[0] == '/' || !dir || !dir[0])
+        return 0;
+    size_t dl = strlen(dir), fl = strlen(f->valuestring);
+    char *p = malloc(dl + fl + 1);
+    if (!p)
+        return -1;
+    memcpy(p, dir, dl);
+    memcpy(p + dl, f->valuestring, fl + 1);
+    cJSON *s = cJSON_CreateString(p);
+    free(p);
+    return s && cJSON_ReplaceItemInObjectCaseSensitive(get_path(tree, "actuation"), "file", s) ? 0
+                                                                                               : -1;
+}
+
+static cJSON *parse_in(const char *name, const char *text, size_t len, const char *dir,
+                       const char *const *overrides, size_t n_overrides, char *err, size_t errlen)
 {
     vctx v = { name, err, errlen };
     if (prescan(&v, text, len))
@@ -704,6 +860,11 @@ cJSON *scene_parse_length(const char *name, const char *text, size_t len,
     }
     if (find_duplicate(&v, t, "")) {
         cJSON_Delete(t);
+        return NULL;
+    }
+    if (resolve_file(t, dir)) {
+        cJSON_Delete(t);
+        fail(&v, "(top)", "out of memory");
         return NULL;
     }
     /* The overrides go into the file's tree before the defaults fill what is missing, so a
@@ -746,6 +907,13 @@ cJSON *scene_parse_length(const char *name, const char *text, size_t len,
     return t;
 }
 
+cJSON *scene_parse_length(const char *name, const char *text, size_t len,
+                          const char *const *overrides, size_t n_overrides, char *err,
+                          size_t errlen)
+{
+    return parse_in(name, text, len, NULL, overrides, n_overrides, err, errlen);
+}
+
 cJSON *scene_parse(const char *name, const char *text, const char *const *overrides,
                    size_t n_overrides, char *err, size_t errlen)
 {
@@ -785,7 +953,11 @@ cJSON *scene_load(const char *path, const char *const *overrides, size_t n_overr
         snprintf(err, errlen, "%s: larger than %d bytes: not a scene file", path, SCENE_MAX_BYTES);
         return NULL;
     }
-    cJSON *t = scene_parse_length(path, buf, len, overrides, n_overrides, err, errlen);
+    char dir[4096] = "";
+    const char *slash = strrchr(path, '/');
+    if (slash && (size_t)(slash - path) + 2 < sizeof dir)
+        snprintf(dir, sizeof dir, "%.*s/", (int)(slash - path), path);
+    cJSON *t = parse_in(path, buf, len, dir, overrides, n_overrides, err, errlen);
     free(buf);
     return t;
 }
@@ -844,11 +1016,53 @@ int scene_build(const cJSON *t, sim_model *m, scene_info *info)
     m->fil.law = law_of(t, 0);
 
     /* actuation */
-    m->drive.amplitude = num(t, "actuation.amplitude", 0);
-    m->drive.period = num(t, "actuation.period", 0);
-    m->drive.phase = num(t, "actuation.phase", 0);
-    m->drive.centre = num(t, "actuation.centre", 0);
-    m->drive.ramp_periods = num(t, "actuation.ramp_periods", 0);
+    if (info->context & SCENE_C_SWEEP) {
+        m->drive.kind = PROFILE_SWEEP;
+        m->drive.sweep.from = num(t, "actuation.from", 0);
+        m->drive.sweep.to = num(t, "actuation.to", 0);
+        m->drive.sweep.speed = num(t, "actuation.speed", 0);
+        m->drive.sweep.blend = num(t, "actuation.blend", 0);
+        m->drive.sweep.half_sweeps = 0;
+        m->drive.period = 2.0 * profile_sweep_half_period(&m->drive.sweep);
+        m->drive.amplitude = 0.5 * fabs(m->drive.sweep.to - m->drive.sweep.from);
+        m->drive.centre = 0.5 * (m->drive.sweep.to + m->drive.sweep.from);
+    } else if (info->context & SCENE_C_SAMPLED) {
+        double *tv;
+        size_t n;
+        char why[8];
+        if (scene_read_samples(get_path(t, "actuation.file")->valuestring, &tv, &n, why,
+                               sizeof why)) {
+            sim_model_free(m);
+            return -1;
+        }
+        /* de-interleave into the model's arrays; amplitude and centre describe the range */
+        double *ta = malloc(2 * n * sizeof(double));
+        int bad = !ta;
+        if (ta) {
+            double lo = INFINITY, hi = -INFINITY;
+            for (size_t k = 0; k < n; k++) {
+                ta[k] = tv[2 * k];
+                ta[n + k] = tv[2 * k + 1];
+                lo = fmin(lo, ta[n + k]);
+                hi = fmax(hi, ta[n + k]);
+            }
+            bad = sim_model_set_samples(m, ta, ta + n, n);
+            m->drive.amplitude = 0.5 * (hi - lo);
+            m->drive.centre = 0.5 * (hi + lo);
+        }
+        free(ta);
+        free(tv);
+        if (bad) {
+            sim_model_free(m);
+            return -1;
+        }
+    } else {
+        m->drive.amplitude = num(t, "actuation.amplitude", 0);
+        m->drive.period = num(t, "actuation.period", 0);
+        m->drive.phase = num(t, "actuation.phase", 0);
+        m->drive.centre = num(t, "actuation.centre", 0);
+        m->drive.ramp_periods = num(t, "actuation.ramp_periods", 0);
+    }
 
     /* limits */
     if (!(info->context & SCENE_C_NOLIMITS)) {

@@ -22,8 +22,9 @@
 #include <cjson/cJSON.h>
 #include <stddef.h>
 
-/* The largest scene file read. */
-#define SCENE_MAX_BYTES (1 << 20)
+/* The largest scene file read, and the most samples of a sampled drive. */
+#define SCENE_MAX_BYTES   (1 << 20)
+#define SCENE_MAX_SAMPLES 1000000
 
 /* Outputs a links scene may ask for (bit flags, in the order of the schema's names). */
 enum {
@@ -48,7 +49,8 @@ typedef struct {
 
 /* Read FILE, apply the overrides ("key.path=value", typed by the key: a number, true/false,
  * a string, a JSON array or object; "null" removes the key), fill the defaults, validate.
- * Returns the tree, or NULL with the message in err. */
+ * A relative actuation.file in FILE is taken from FILE's folder (one given by --set, from the
+ * working directory). Returns the tree, or NULL with the message in err. */
 cJSON *scene_load(const char *path, const char *const *overrides, size_t n_overrides, char *err,
                   size_t errlen);
 
@@ -63,6 +65,11 @@ cJSON *scene_parse(const char *name, const char *text, const char *const *overri
  * info. Returns 0 or -1 with the message. Called by the loaders; absent keys with a default
  * count as their default. */
 int scene_validate(const char *name, const cJSON *tree, scene_info *info, char *err, size_t errlen);
+
+/* A sampled drive's CSV file: one header line, then rows "t,angle" (rad), t strictly
+ * increasing, at least 2 and at most SCENE_MAX_SAMPLES rows. *out gets the 2 n interleaved
+ * values (malloc'd; free it). Returns 0, or -1 with the message naming FILE:LINE. */
+int scene_read_samples(const char *path, double **out, size_t *n, char *err, size_t errlen);
 
 /* Build the model of a valid "links" scene. Returns 0 or -1 (invalid, or no memory). */
 int scene_build(const cJSON *tree, sim_model *m, scene_info *info);

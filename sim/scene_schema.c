@@ -24,7 +24,7 @@ static const char *const model_names[] = { "links", "beam", NULL };
 static const char *const law_names[] = { "uniform", "tanh-secant", "tanh-tangent", "hinge", NULL };
 static const char *const method_names[] = { "events", "penalty", NULL };
 static const char *const coef_names[] = { "slender", "ratio", NULL };
-static const char *const profile_names[] = { "sine", NULL };
+static const char *const profile_names[] = { "sine", "sweep", "sampled", NULL };
 static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
 static const char *const links_outputs[] = { "tip",       "shape", "curvature", "K",
                                              "pin_force", "plots", "energy",    NULL };
@@ -118,17 +118,34 @@ const scene_key scene_schema[] = {
     { "actuation", SCENE_T_OBJECT, "", "", ANY, NONE, NONE, NORANGE, NULL, NULL,
       "the basal drive theta0(t)" },
     { "actuation.profile", SCENE_T_STRING, "", "", ANY, TEXT("sine"), TEXT("sine"), NORANGE,
-      profile_names, NULL, "sine: centre + A w(t) sin(2 pi t / T + phase)" },
-    { "actuation.amplitude", SCENE_T_NUMBER, "rad", "rad", ANY, NUM(PI / 2), NUM(0.1), IN(0, 1000),
-      NULL, NULL, "A (beam: the base slope's amplitude)" },
-    { "actuation.period", SCENE_T_NUMBER, "s", "1/omega", ANY, NUM(2 * PI), NUM(2 * PI),
-      IN(1e-9, 1e9), NULL, NULL, "T" },
-    { "actuation.phase", SCENE_T_NUMBER, "rad", "rad", LINKS, NUM(0.0), NONE, IN(-1000, 1000), NULL,
-      NULL, "phase of the sine" },
-    { "actuation.centre", SCENE_T_NUMBER, "rad", "rad", LINKS, NUM(0.0), NONE, IN(-1000, 1000),
-      NULL, NULL, "centre angle of the beat" },
-    { "actuation.ramp_periods", SCENE_T_NUMBER, "", "", LINKS, NUM(0.0), NONE, GE(0), NULL, NULL,
-      "periods of the smootherstep ramp-in w(t) (0: none)" },
+      profile_names, NULL,
+      "sine: centre + A w(t) sin(2 pi t / T + phase); sweep: back and forth at constant speed "
+      "(links); sampled: through the samples of a CSV file (links)" },
+    { "actuation.amplitude", SCENE_T_NUMBER, "rad", "rad", SCENE_C_SINE, NUM(PI / 2), NUM(0.1),
+      IN(0, 1000), NULL, NULL, "A (beam: the base slope's amplitude)" },
+    { "actuation.period", SCENE_T_NUMBER, "s", "1/omega", SCENE_C_SINE, NUM(2 * PI), NUM(2 * PI),
+      IN(1e-9, 1e9), NULL, NULL,
+      "T (a sweep's is its back and forth, a sampled drive's its span)" },
+    { "actuation.phase", SCENE_T_NUMBER, "rad", "rad", LINKS | SCENE_C_SINE, NUM(0.0), NONE,
+      IN(-1000, 1000), NULL, NULL, "phase of the sine" },
+    { "actuation.centre", SCENE_T_NUMBER, "rad", "rad", LINKS | SCENE_C_SINE, NUM(0.0), NONE,
+      IN(-1000, 1000), NULL, NULL, "centre angle of the beat" },
+    { "actuation.ramp_periods", SCENE_T_NUMBER, "", "", LINKS | SCENE_C_SINE, NUM(0.0), NONE, GE(0),
+      NULL, NULL, "periods of the smootherstep ramp-in w(t) (0: none)" },
+    { "actuation.from", SCENE_T_NUMBER, "rad", "rad", LINKS | SCENE_C_SWEEP, NONE, NONE,
+      IN(-1000, 1000), NULL, NULL, "sweep: the angle it starts from, at rest (required)" },
+    { "actuation.to", SCENE_T_NUMBER, "rad", "rad", LINKS | SCENE_C_SWEEP, NONE, NONE,
+      IN(-1000, 1000), NULL, NULL, "sweep: the other turning angle (required; != from)" },
+    { "actuation.speed", SCENE_T_NUMBER, "rad/s", "rad omega", LINKS | SCENE_C_SWEEP, NONE, NONE,
+      (SCENE_R_LO | SCENE_R_LO_OPEN | SCENE_R_HI), 0.0, 1e6, NULL, NULL,
+      "sweep: the cruise speed (required; the rig's 5 deg/s is 0.0872665)" },
+    { "actuation.blend", SCENE_T_NUMBER, "s", "1/omega", LINKS | SCENE_C_SWEEP, NUM(0.0), NONE,
+      GE(0), NULL, NULL,
+      "sweep: duration of each turn's constant-acceleration blend (0: an instant reversal)" },
+    { "actuation.file", SCENE_T_STRING, "", "", LINKS | SCENE_C_SAMPLED, NONE, NONE, NORANGE, NULL,
+      NULL,
+      "sampled: CSV with a header line and rows t,angle (rad), t increasing; relative to the "
+      "scene file (required)" },
 
     { "solver", SCENE_T_OBJECT, "", "", ANY, NONE, NONE, NORANGE, NULL, NULL,
       "the integrator (CVODE, BDF)" },
@@ -190,6 +207,7 @@ static const struct {
     { SCENE_C_LINEAR,
       { "solver.linear auto", "solver.linear dense", "solver.linear band",
         "solver.linear elastic" } },
+    { SCENE_C_PROFILE, { "profile sine", "profile sweep", "profile sampled" } },
 };
 
 int scene_schema_applies(const scene_key *k, unsigned ctx)

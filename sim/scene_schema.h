@@ -6,10 +6,10 @@
  * docs/scenes.md's key table is that print (a test compares them).
  *
  * Applicability: a scene has one "context": its model, units, stiffness law, limit method
- * (none, events, penalty), drag kind (slender-body or a ratio) and linear solver. A row applies
- * when, in every category its mask names, the scene's value is one of those named (a category
- * the mask leaves empty accepts anything). A key the file sets that does not apply is an error
- * naming what makes it irrelevant; a default is filled only where its key applies, so the
+ * (none, events, penalty), drag kind (slender-body or a ratio), linear solver and drive profile. A
+ * row applies when, in every category its mask names, the scene's value is one of those named (a
+ * category the mask leaves empty accepts anything). A key the file sets that does not apply is an
+ * error naming what makes it irrelevant; a default is filled only where its key applies, so the
  * effective scene (summary.json's echo) holds exactly the keys the run uses.
  *
  * Contract: plain constant data and pure functions; no allocation, no I/O but
@@ -39,6 +39,9 @@ enum {
     SCENE_C_LIN_DENSE = 1u << 14,
     SCENE_C_LIN_BAND = 1u << 15,
     SCENE_C_LIN_ELASTIC = 1u << 16,
+    SCENE_C_SINE = 1u << 17, /* actuation.profile */
+    SCENE_C_SWEEP = 1u << 18,
+    SCENE_C_SAMPLED = 1u << 19,
 };
 #define SCENE_C_MODEL  (SCENE_C_LINKS | SCENE_C_BEAM)
 #define SCENE_C_UNITS  (SCENE_C_SI | SCENE_C_DIM)
@@ -47,8 +50,9 @@ enum {
 #define SCENE_C_DRAG   (SCENE_C_SLENDER | SCENE_C_RATIO)
 #define SCENE_C_LINEAR                                                                             \
     (SCENE_C_LIN_AUTO | SCENE_C_LIN_DENSE | SCENE_C_LIN_BAND | SCENE_C_LIN_ELASTIC)
-#define SCENE_C_TANH  (SCENE_C_SECANT | SCENE_C_TANGENT)
-#define SCENE_C_STOPS (SCENE_C_EVENTS | SCENE_C_PENALTY)
+#define SCENE_C_PROFILE (SCENE_C_SINE | SCENE_C_SWEEP | SCENE_C_SAMPLED)
+#define SCENE_C_TANH    (SCENE_C_SECANT | SCENE_C_TANGENT)
+#define SCENE_C_STOPS   (SCENE_C_EVENTS | SCENE_C_PENALTY)
 
 typedef enum {
     SCENE_T_OBJECT = 0, /* a group of keys */

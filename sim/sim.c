@@ -91,16 +91,39 @@ int sim_model_init(sim_model *m, size_t n_links)
 void sim_model_free(sim_model *m)
 {
     free(m->h);
-    m->h = m->c_n = m->c_t = NULL;
+    free(m->drive_samples);
+    m->h = m->c_n = m->c_t = m->drive_samples = NULL;
+    m->drive.sampled.t = m->drive.sampled.angle = NULL;
+}
+
+int sim_model_set_samples(sim_model *m, const double *t, const double *angle, size_t n)
+{
+    double *s = malloc(2 * (n ? n : 1) * sizeof(double));
+    if (!s)
+        return -1;
+    memcpy(s, t, n * sizeof(double));
+    memcpy(s + n, angle, n * sizeof(double));
+    free(m->drive_samples);
+    m->drive_samples = s;
+    m->drive.kind = PROFILE_SAMPLED;
+    m->drive.sampled.t = s;
+    m->drive.sampled.angle = s + n;
+    m->drive.sampled.rate = NULL;
+    m->drive.sampled.n = n;
+    m->drive.period = n >= 2 ? t[n - 1] - t[0] : 0.0;
+    return 0;
 }
 
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta)
 {
-    /* the team's basal profile (common/profile): the sine with smootherstep ramp, unclamped */
+    /* the team's basal profiles (common/profile), unclamped */
     profile_params p = profile_sine_default(dr->amplitude, dr->period);
+    p.kind = dr->kind;
     p.sine.phase = dr->phase;
     p.sine.centre = dr->centre;
     p.sine.ramp_periods = dr->ramp_periods;
+    p.sweep = dr->sweep;
+    p.sampled = dr->sampled;
     profile_eval(&p, t, theta, dtheta);
 }
 
@@ -442,7 +465,8 @@ static void resolve_modes(sim_data *d)
 sim_data *sim_data_new(const sim_model *m)
 {
     size_t N = m->fil.n_links, nj = N ? N - 1 : 0, nr = 2 * nj + 1;
-    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N;
+    size_t ns = m->drive.kind == PROFILE_SAMPLED ? m->drive.sampled.n : 0;
+    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N + 2 * ns;
     size_t bytes = sizeof(sim_data) + nd * sizeof(double) + (nj + nr) * sizeof(size_t) +
                    3 * nr * sizeof(int) + 2 * nj + 16;
     /* one allocation: the struct, then doubles, size_t, int, char arrays */
@@ -453,7 +477,7 @@ sim_data *sim_data_new(const sim_model *m)
     double *dp = (double *)(void *)(p + sizeof(sim_data));
     /* the model is copied, arrays and all: a caller may change or free its own afterwards */
     d->own = *m;
-    double *own_h = dp + nd - 3 * N;
+    double *own_h = dp + nd - 3 * N - 2 * ns;
     memcpy(own_h, m->fil.h, N * sizeof(double));
     memcpy(own_h + N, m->fil.c_n, N * sizeof(double));
     memcpy(own_h + 2 * N, m->fil.c_t, N * sizeof(double));
@@ -463,6 +487,15 @@ sim_data *sim_data_new(const sim_model *m)
     d->own.fil.h = d->own.h;
     d->own.fil.c_n = d->own.c_n;
     d->own.fil.c_t = d->own.c_t;
+    d->own.drive_samples = NULL; /* not the run's to free */
+    if (ns) {
+        double *own_s = own_h + 3 * N;
+        memcpy(own_s, m->drive.sampled.t, ns * sizeof(double));
+        memcpy(own_s + ns, m->drive.sampled.angle, ns * sizeof(double));
+        d->own.drive.sampled.t = own_s;
+        d->own.drive.sampled.angle = own_s + ns;
+        d->own.drive.sampled.rate = NULL;
+    }
     d->m = &d->own;
     d->N = N;
     d->nj = nj;

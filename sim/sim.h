@@ -21,6 +21,7 @@
 #define CILIUM_SIM_H
 
 #include "fil.h"
+#include "profile.h"
 
 #include <stddef.h>
 
@@ -42,14 +43,24 @@ typedef enum {
                              * (the crossover measured by `cilium bench links`) */
 } sim_linsol;
 
-/* Base angle theta0(t) = centre + A w(t) sin(2 pi t / T + phase), w the smootherstep ramp over
- * ramp_periods periods (0: none). The same sine as common/profile's PROFILE_SINE. */
+/* The base angle theta0(t): any common/profile kind (kind 0, PROFILE_SINE, by default).
+ * - PROFILE_SINE: centre + A w(t) sin(2 pi t / T + phase), w the smootherstep ramp over
+ *   ramp_periods periods (0: none), as common/profile's PROFILE_SINE.
+ * - PROFILE_SWEEP: back and forth between sweep.from and sweep.to at sweep.speed with blended
+ *   turns (the paper's rig: 180 degrees at 5 degrees per second), forever.
+ * - PROFILE_SAMPLED: cubic Hermite through the model's samples (sim_model_set_samples), held at
+ *   the last one after it.
+ * period is the run's period for every kind: the sine's T, a sweep's back and forth (two half
+ * sweeps), the samples' span; run.periods, samples and period metrics count in it. Unclamped. */
 typedef struct {
-    double amplitude;    /* rad */
-    double period;       /* time unit */
-    double phase;        /* rad */
-    double centre;       /* rad */
-    double ramp_periods; /* >= 0 */
+    profile_kind kind;
+    double amplitude;        /* rad (sine) */
+    double period;           /* time unit (every kind: see above) */
+    double phase;            /* rad (sine) */
+    double centre;           /* rad (sine) */
+    double ramp_periods;     /* >= 0 (sine) */
+    profile_sweep sweep;     /* PROFILE_SWEEP: from, to (rad), speed (rad per time unit), blend */
+    profile_sampled sampled; /* PROFILE_SAMPLED: t, angle [n], owned by the model (rate NULL) */
 } sim_drive;
 
 typedef struct {
@@ -57,6 +68,7 @@ typedef struct {
     double *h;         /* [N] link lengths, owned (sim_model_init) */
     double *c_n, *c_t; /* [N] drag coefficients, owned */
     sim_drive drive;
+    double *drive_samples; /* [2 n] a sampled drive's t then angle, owned (or NULL) */
     /* solver */
     double rtol, atol;
     sim_linsol linsol;
@@ -83,6 +95,10 @@ typedef struct {
  * geometry, law and drag coefficients, which the caller fills). Returns 0 or -1 (no memory). */
 int sim_model_init(sim_model *m, size_t n_links);
 void sim_model_free(sim_model *m);
+
+/* Make the drive a sampled one through t[n], angle[n] (copied; t strictly increasing, n >= 2),
+ * its period the samples' span t[n-1] - t[0]. Returns 0 or -1 (no memory). */
+int sim_model_set_samples(sim_model *m, const double *t, const double *angle, size_t n);
 
 /* One allocation sized from the model, holding its own copy of it (arrays included: the
  * caller may change or free m afterwards); the state is straight (alpha = 0) at t = 0.

@@ -21,3 +21,4 @@ cilium_add_test(test_scene_beam_defaults SOURCES test_scene_beam_defaults.c LIBS
   PkgConfig::CJSON)
 cilium_add_test(test_scene_hostile SOURCES test_scene_hostile.c LIBS cilium_sim PkgConfig::CJSON)
 cilium_add_test(test_scene_schema SOURCES test_scene_schema.c LIBS cilium_sim PkgConfig::CJSON)
+cilium_add_test(test_scene_drive SOURCES test_scene_drive.c LIBS cilium_sim PkgConfig::CJSON)

@@ -153,6 +153,9 @@ static void links_scene(char *s, size_t len, int *hostile)
     add(s, len, &f, "solver", sub);
     snprintf(sub, sizeof sub, "{");
     g = 1;
+    /* whole periods only (a fraction is refused; ceil ran one before); the draw that chose a
+     * fraction is kept so the generator's sequence, and so every scene it makes, is as before */
+    (void)unif(0.05, 1.0);
     add_num(sub, sizeof sub, &g, "periods", 1.0, hostile);
     add_num(sub, sizeof sub, &g, "samples_per_period", (double)(8 + next() % 30), hostile);
     add(sub, sizeof sub, &g, "until_periodic", chance(0.3) ? "true" : "false");
