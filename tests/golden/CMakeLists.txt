@@ -8,3 +8,11 @@ if(Python3_EXECUTABLE AND NOT CILIUM_SANITIZE)
                    $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
   set_tests_properties(golden PROPERTIES TIMEOUT 300 LABELS golden)
 endif()
+# summary.json's scene echo reruns to bit-identical results (echo_reload.py); short runs, so
+# every build type.
+if(Python3_EXECUTABLE)
+  add_test(NAME scene_echo
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/echo_reload.py
+                   $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
+  set_tests_properties(scene_echo PROPERTIES TIMEOUT 300 LABELS golden)
+endif()
