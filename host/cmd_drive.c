@@ -30,9 +30,10 @@ static void usage(FILE *f)
                "  Defaults: --id 1, --baud 1000000, periods from the scene's run.periods.\n"
                "  --via firmware: PORT is the firmware's host link (unix:PATH under QEMU); the\n"
                "  board streams the profile and its telemetry feeds the simulators.\n"
-               "  Ctrl-C, SIGTERM, a lost port or a servo error stop it with torque off (or\n"
-               "  holding the centre with --hold-centre). Exit 0 completed, 1 stopped or failed,\n"
-               "  2 bad usage or input.\n");
+               "  Ctrl-C, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE (the reader of its output gone), a\n"
+               "  lost port or a servo error stop it with torque off read back (or holding the\n"
+               "  centre with --hold-centre); a second signal switches torque off at once.\n"
+               "  Exit 0 completed, 1 stopped or failed, 2 bad usage or input.\n");
 }
 
 static int parse_num(const char *opt, const char *s, double lo, double hi, double *v)

@@ -4,6 +4,7 @@
 
 #include "bus.h"
 #include "drive_port.h"
+#include "drive_signal.h"
 #include "dxl.h"
 #include "scene.h"
 #include "xl430.h"
@@ -27,13 +28,6 @@
  * this is taken as lost; a loaded host can deschedule the in-process mock's thread for several
  * ms, and a spurious timeout leaves a stale reply in the next transaction */
 #define RT_MARGIN_US 10000u
-
-static volatile sig_atomic_t stop_signal;
-
-static void on_signal(int sig)
-{
-    stop_signal = sig;
-}
 
 void drive_opts_default(drive_opts *o)
 {
@@ -78,7 +72,8 @@ typedef struct {
     long watchdog_trips;
     int hw_error; /* Hardware Error Status read after an alert, -1 none */
     cJSON *warn;
-    cJSON *servo; /* bring-up facts for the summary */
+    cJSON *servo;   /* bring-up facts for the summary */
+    int urgent_off; /* a second signal switched torque off at once */
 } run_t;
 
 static void record_error_st(run_t *r, long tick, double t, const char *op, bus_error e,
@@ -284,13 +279,14 @@ fail:
     return -1;
 }
 
-/* Move to goal and wait (ticking at dt) until within 2 ticks or timeout_s. */
-static void move_and_wait(run_t *r, int32_t goal, double dt, double timeout_s)
+/* Move to goal and wait (ticking at dt) until within 2 ticks or timeout_s; a signal ends the
+ * wait (any signal, or with urgent_only only a second one: the move of the safe stop). */
+static void move_and_wait(run_t *r, int32_t goal, double dt, double timeout_s, int urgent_only)
 {
     bus_write32(&r->bus, r->o->id, XL430_ADDR_GOAL_POSITION, (uint32_t)goal);
     uint64_t t = drive_port_now_us(r->port);
     uint64_t end = t + (uint64_t)(timeout_s * 1e6);
-    while (t < end && !stop_signal) {
+    while (t < end && !(urgent_only ? drive_signal_urgent() : drive_signal_stop())) {
         uint32_t pos;
         if (bus_read32(&r->bus, r->o->id, XL430_ADDR_PRESENT_POSITION, &pos) == BUS_OK &&
             labs((long)(int32_t)pos - (long)goal) <= 2)
@@ -300,26 +296,39 @@ static void move_and_wait(run_t *r, int32_t goal, double dt, double timeout_s)
     }
 }
 
-/* The safe stop: torque off (or hold the centre), read back Torque Enable. */
+/* Torque off (three tries), then Torque Enable read back: 0/1, or -1 no answer. */
+static int torque_off(run_t *r)
+{
+    for (int k = 0; k < 3; k++) {
+        bus_error e = bus_write8(&r->bus, r->o->id, XL430_ADDR_TORQUE_ENABLE, 0);
+        if (e == BUS_OK || e == BUS_ERR_ALERT)
+            break;
+    }
+    uint8_t te = 0;
+    bus_error e = bus_read8(&r->bus, r->o->id, XL430_ADDR_TORQUE_ENABLE, &te);
+    return e == BUS_OK || e == BUS_ERR_ALERT ? te : -1;
+}
+
+/* The safe stop: torque off (or hold the centre), read back Torque Enable. A second signal
+ * (urgent) cuts the hold short: torque off at once. */
 static int safe_stop(run_t *r, int32_t centre, double dt)
 {
     const drive_opts *o = r->o;
     int port_lost = r->stopped_by && !strcmp(r->stopped_by, "port lost");
     if (port_lost)
         return -1;
-    if (o->hold_centre && !(r->stopped_by && !strcmp(r->stopped_by, "servo error"))) {
-        move_and_wait(r, centre, dt, 3.0);
-        bus_write8(&r->bus, o->id, XL430_ADDR_BUS_WATCHDOG, 0); /* keep holding after we go */
-    } else {
-        for (int k = 0; k < 3; k++) {
-            bus_error e = bus_write8(&r->bus, o->id, XL430_ADDR_TORQUE_ENABLE, 0);
-            if (e == BUS_OK || e == BUS_ERR_ALERT)
-                break;
+    if (o->hold_centre && !(r->stopped_by && !strcmp(r->stopped_by, "servo error")) &&
+        !drive_signal_urgent()) {
+        move_and_wait(r, centre, dt, 3.0, 1);
+        if (!drive_signal_urgent()) {
+            bus_write8(&r->bus, o->id, XL430_ADDR_BUS_WATCHDOG, 0); /* keep holding after we go */
+            uint8_t te = 0;
+            bus_error e = bus_read8(&r->bus, o->id, XL430_ADDR_TORQUE_ENABLE, &te);
+            return e == BUS_OK || e == BUS_ERR_ALERT ? te : -1;
         }
+        r->urgent_off = 1;
     }
-    uint8_t te = 0;
-    bus_error e = bus_read8(&r->bus, o->id, XL430_ADDR_TORQUE_ENABLE, &te);
-    return e == BUS_OK || e == BUS_ERR_ALERT ? te : -1;
+    return torque_off(r);
 }
 
 static void progress(run_t *r, int tty, long k, long nt, double t, double cmd, double meas,
@@ -362,6 +371,7 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
     char err[640];
     sim_model m;
     scene_info info;
+    drive_stdio_guard();
     if (scene_validate(scene_name, tree, &info, err, sizeof err)) {
         fprintf(stderr, "cilium drive: %s\n", err);
         return 2;
@@ -449,13 +459,8 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
                                            "-M_act on the mock's output shaft (N m)");
     r.servo = cJSON_AddObjectToObject(sum, "servo");
 
-    struct sigaction sa, old_int, old_term;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    stop_signal = 0;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    drive_signals sigs;
+    drive_signals_install(&sigs);
     int tty = o->progress < 0 ? isatty(2) : o->progress;
     int show = o->progress != 0;
 
@@ -471,15 +476,15 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
         /* start where the profile starts */
         double th0, dth0;
         sim_drive_eval(&m.drive, 0.0, &th0, &dth0);
-        move_and_wait(&r, xl430_rad_to_ticks(fmin(fmax(th0, lo), hi)), dt, 3.0);
+        move_and_wait(&r, xl430_rad_to_ticks(fmin(fmax(th0, lo), hi)), dt, 3.0, 0);
         t0 = drive_port_now_us(r.port) + (uint64_t)(dt * 1e6);
         double last_progress = -1.0;
         for (k = 0; k < nt; k++) {
             uint64_t deadline = t0 + (uint64_t)llround((double)k * dt * 1e6);
-            while (!stop_signal && drive_port_now_us(r.port) < deadline)
+            while (!drive_signal_stop() && drive_port_now_us(r.port) < deadline)
                 drive_port_sleep_until(r.port, deadline);
-            if (stop_signal) {
-                set_stop(&r, "signal", "%s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+            if (drive_signal_stop()) {
+                set_stop(&r, "signal", "%s", drive_signal_name(drive_signal_stop()));
                 break;
             }
             /* more than a tick behind (the host stalled): skip to the current slot, as the
@@ -620,8 +625,6 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
             fputc('\n', stderr);
         torque_end = safe_stop(&r, centre_ticks, dt);
     }
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
     double run_wall = wall_s() - w_start;
     drive_out_close(&out, r.stopped_by);
 
@@ -704,6 +707,19 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
             cJSON_AddItemToArray(r.warn, cJSON_CreateString(perr));
         }
     }
+    /* a second signal while the servo was left holding: torque off now */
+    if (torque_end == 1 && drive_signal_urgent()) {
+        torque_end = torque_off(&r);
+        r.urgent_off = 1;
+        cJSON_ReplaceItemInObject(r.servo, "torque_enable_end", cJSON_CreateNumber(torque_end));
+        if (model_torque >= 0) {
+            model_torque = drive_port_model_torque(r.port);
+            cJSON_ReplaceItemInObject(r.servo, "model_torque_enable_end",
+                                      cJSON_CreateNumber(model_torque));
+        }
+    }
+    if (r.urgent_off)
+        cJSON_AddBoolToObject(r.servo, "torque_off_at_second_signal", 1);
     char path[4096];
     snprintf(path, sizeof path, "%s/summary.json", o->out_dir);
     char *txt = cJSON_Print(sum);
@@ -753,6 +769,7 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
     }
     cJSON_Delete(sum);
     drive_port_close(r.port);
+    drive_signals_restore(&sigs);
     drive_lockstep_free(&ls);
     drive_out_free(&out);
     sim_model_free(&m);

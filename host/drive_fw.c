@@ -6,6 +6,7 @@
 #include "drive.h"
 
 #include "bus_host.h"
+#include "drive_signal.h"
 #include "scene.h"
 #include "xl430.h"
 
@@ -21,13 +22,6 @@
 
 #define DEG      (180.0 / 3.14159265358979323846)
 #define STALL_NM 1.5
-
-static volatile sig_atomic_t fw_signal;
-
-static void fw_on_signal(int sig)
-{
-    fw_signal = sig;
-}
 
 typedef struct {
     bus_host *h;
@@ -63,7 +57,7 @@ static int link_line(link_t *l, char *out, size_t cap, int timeout_ms)
         l->len += got;
         if (!got && bus_host_now_us() >= deadline)
             return 0;
-        if (fw_signal)
+        if (drive_signal_stop())
             return 0;
     }
 }
@@ -130,6 +124,7 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
     char err[640];
     sim_model m;
     scene_info info;
+    drive_stdio_guard();
     if (scene_validate(scene_name, tree, &info, err, sizeof err) ||
         info.model != SCENE_MODEL_LINKS) {
         fprintf(stderr, "cilium drive: %s\n",
@@ -176,18 +171,13 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
         sim_model_free(&m);
         return 2;
     }
-    struct sigaction sa, oi, ot;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = fw_on_signal;
-    sigemptyset(&sa.sa_mask);
-    fw_signal = 0;
-    sigaction(SIGINT, &sa, &oi);
-    sigaction(SIGTERM, &sa, &ot);
+    drive_signals sigs;
+    drive_signals_install(&sigs);
 
     const char *stopped_by = NULL;
     char detail[300] = "", why[300] = "";
     int torque_end = -1;
-    long measured = 0, ticks = 0, late = 0, bus_err = 0;
+    long measured = 0, ticks = 0, late = 0, bus_err = 0, quit_waits = 0;
     double sim_wall = 0;
     /* configure: the profile, its clamp, the period, the servo */
     double pv_rad = 1.25 * m.drive.amplitude * (2 * 3.14159265358979323846 / T);
@@ -231,13 +221,18 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
         stopped_by = "firmware refused";
         snprintf(detail, sizeof detail, "start: %s", why);
     }
-    int bringup_fails = 0, stopping = 0;
+    int bringup_fails = 0, stopping = 0, quitting = 0;
     int tty = o->progress < 0 ? isatty(2) : o->progress;
     char line[300], v[64];
     while (!stopped_by) {
-        if (fw_signal && !stopping) {
+        if (drive_signal_stop() && !stopping) {
             link_send(&l, "stop");
             stopping = 1;
+        }
+        if (drive_signal_urgent() && !quitting) {
+            /* a second signal: the firmware's quit switches torque off at once */
+            link_send(&l, "quit");
+            quitting = 1;
         }
         int r = link_line(&l, line, sizeof line, 5000);
         if (r < 0) {
@@ -246,7 +241,7 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
             break;
         }
         if (r == 0) {
-            if (fw_signal)
+            if (drive_signal_stop() && !(quitting && ++quit_waits > 20))
                 continue;
             stopped_by = "firmware silent";
             snprintf(detail, sizeof detail, "no line for 5 s");
@@ -294,8 +289,13 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
                 stopped_by = line[8] == 'r' ? "wrong model" : "no servo";
                 snprintf(detail, sizeof detail, "%s", line);
             }
+        } else if (quitting && !strncmp(line, "OK quit", 7)) {
+            stopped_by = "signal";
+            snprintf(detail, sizeof detail, "%s twice: %.200s",
+                     drive_signal_name(drive_signal_stop()), line);
+            torque_end = strstr(line, "torque=off") ? 0 : -1;
         } else if (!strncmp(line, "STOPPED", 7)) {
-            stopped_by = fw_signal ? "signal" : "completed";
+            stopped_by = drive_signal_stop() ? "signal" : "completed";
             snprintf(detail, sizeof detail, "%s", line);
             if (field(line, "torque", v, sizeof v))
                 torque_end = !strcmp(v, "off") ? 0 : !strcmp(v, "on") ? 1 : -1;
@@ -311,8 +311,6 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
     }
     if (o->progress && tty)
         fputc('\n', stderr);
-    sigaction(SIGINT, &oi, NULL);
-    sigaction(SIGTERM, &ot, NULL);
     drive_out_close(&out, stopped_by);
     cJSON *sum = cJSON_CreateObject();
     cJSON_AddItemToObject(sum, "scene", cJSON_Duplicate(tree, 1));
@@ -364,6 +362,7 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
     }
     cJSON_Delete(sum);
     bus_host_close(l.h);
+    drive_signals_restore(&sigs);
     drive_lockstep_free(&ls);
     drive_out_free(&out);
     sim_model_free(&m);

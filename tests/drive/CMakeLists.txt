@@ -10,7 +10,13 @@ target_include_directories(test_drive_replay PRIVATE ${DRIVE_INC})
 cilium_add_test(test_drive_realtime SOURCES test_drive_realtime.c LIBS cilium_host PkgConfig::CJSON
                 ARGS $<TARGET_FILE:cilium> TIMEOUT 60)
 target_include_directories(test_drive_realtime PRIVATE ${DRIVE_INC})
-foreach(t test_drive_lag test_drive_faults test_drive_lockstep test_drive_replay test_drive_realtime)
+# signals and the bus watchdog against an external `cilium mock` (real time, ~15 s)
+cilium_add_test(test_drive_signals SOURCES test_drive_signals.c LIBS cilium_host PkgConfig::CJSON
+                ARGS $<TARGET_FILE:cilium> TIMEOUT 120)
+target_include_directories(test_drive_signals PRIVATE ${DRIVE_INC})
+add_dependencies(test_drive_signals cilium)
+foreach(t test_drive_lag test_drive_faults test_drive_lockstep test_drive_replay test_drive_realtime
+        test_drive_signals)
   set_tests_properties(${t} PROPERTIES ENVIRONMENT
                        "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endforeach()
