@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@ static void usage(FILE *f)
     fprintf(f, "usage: cilium drive --port PORT SCENE [--id N] [--baud B] [--rate HZ] [--out DIR]\n"
                "                    [--set key.path=value]... [--periods P] [--hold-centre]\n"
                "                    [--servo-profile velocity|step] [--error-budget N]\n"
+               "                    [--watchdog-ms MS]\n"
                "                    [--fault NAME[=ARG]]... [--ideal] [--no-load] [--quiet]\n"
                "                    [--via firmware]\n"
                "  drive an XL430-W250 with the scene's basal profile at HZ ticks/s (100), the\n"
@@ -28,6 +30,9 @@ static void usage(FILE *f)
                "        actuator torque, real time; mock:virtual: the same on a virtual clock\n"
                "        (deterministic, instant). --fault, --ideal, --no-load apply to these.\n"
                "  Defaults: --id 1, --baud 1000000, periods from the scene's run.periods.\n"
+               "  --watchdog-ms MS: the servo's bus watchdog (register 98, 20 ms units; 0 off;\n"
+               "  default 500): if the host dies without a safe stop (SIGKILL, power loss) the\n"
+               "  servo stops MS after its last instruction and holds (torque stays on).\n"
                "  --via firmware: PORT is the firmware's host link (unix:PATH under QEMU); the\n"
                "  board streams the profile and its telemetry feeds the simulators.\n"
                "  Ctrl-C, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE (the reader of its output gone), a\n"
@@ -60,7 +65,8 @@ int cmd_drive(int argc, char **argv)
         O_VIA,
         O_PERIODS,
         O_PROFILE,
-        O_BUDGET
+        O_BUDGET,
+        O_WATCHDOG
     };
     static const struct option opts[] = {
         { "port", required_argument, NULL, 'p' },
@@ -78,6 +84,7 @@ int cmd_drive(int argc, char **argv)
         { "periods", required_argument, NULL, O_PERIODS },
         { "servo-profile", required_argument, NULL, O_PROFILE },
         { "error-budget", required_argument, NULL, O_BUDGET },
+        { "watchdog-ms", required_argument, NULL, O_WATCHDOG },
         { "help", no_argument, NULL, 'h' },
         { NULL, 0, NULL, 0 },
     };
@@ -85,6 +92,7 @@ int cmd_drive(int argc, char **argv)
     drive_opts_default(&o);
     const char *sets[MAX_SETS];
     size_t nsets = 0;
+    int watchdog_given = 0;
     double v;
     int c;
     optind = 1;
@@ -162,6 +170,19 @@ int cmd_drive(int argc, char **argv)
                 return 2;
             o.error_budget = (int)v;
             break;
+        case O_WATCHDOG:
+            if (parse_num("--watchdog-ms", optarg, 0, 2540, &v))
+                return 2;
+            if (v != floor(v / 20.0) * 20.0) {
+                fprintf(stderr,
+                        "cilium drive: --watchdog-ms %s: the servo counts in 20 ms: want 0 (off) "
+                        "or a multiple of 20 up to 2540\n",
+                        optarg);
+                return 2;
+            }
+            o.watchdog_ms = (unsigned)v;
+            watchdog_given = 1;
+            break;
         case 'h':
             usage(stdout);
             return 0;
@@ -183,6 +204,11 @@ int cmd_drive(int argc, char **argv)
     if (o.via_firmware && is_mock) {
         fprintf(stderr, "cilium drive: --via firmware: --port is the firmware's host link "
                         "(unix:PATH or a serial port), not a mock\n");
+        return 2;
+    }
+    if (o.via_firmware && watchdog_given) {
+        fprintf(stderr, "cilium drive: --via firmware: --watchdog-ms: the firmware is the bus "
+                        "master; the host cannot set the servo's registers\n");
         return 2;
     }
     if (!is_mock && (any_fault || o.ideal || o.no_load)) {

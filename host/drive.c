@@ -21,9 +21,6 @@
 #define DEG        (180.0 / 3.14159265358979323846)
 #define MAX_ERRORS 64  /* error records kept for the summary */
 #define STALL_NM   1.5 /* XL430-W250 stall torque at 12 V: Present Load 1000 = this */
-/* Bus watchdog window in 20 ms units: the servo stops 500 ms after the host's last packet
- * (shorter windows trip on a loaded host's scheduling stalls; a trip is recovered, counted) */
-#define WATCHDOG_20MS 25u
 /* Reply timeout margin on real-time ports: a reply that comes later than the line needs plus
  * this is taken as lost; a loaded host can deschedule the in-process mock's thread for several
  * ms, and a spurious timeout leaves a stale reply in the next transaction */
@@ -39,6 +36,9 @@ void drive_opts_default(drive_opts *o)
     o->progress = -1;
     o->report = 1;
     o->error_budget = 5;
+    /* the servo stops 500 ms after the host's last packet (shorter windows trip on a loaded
+     * host's scheduling stalls; a trip is recovered and counted) */
+    o->watchdog_ms = 500;
     o->servo_profile = "velocity";
 }
 
@@ -267,9 +267,11 @@ static int bring_up(run_t *r, const sim_model *m, int32_t lim_lo, int32_t lim_hi
         goto fail;
     cJSON_AddNumberToObject(r->servo, "profile_velocity", pv);
     cJSON_AddNumberToObject(r->servo, "profile_acceleration", pa);
-    /* Bus watchdog: if the host dies mid-run the servo stops within 500 ms */
-    if (step_write(r, "bus watchdog", XL430_ADDR_BUS_WATCHDOG, 1, WATCHDOG_20MS) < 0)
+    /* Bus watchdog: if the host dies mid-run the servo stops within o->watchdog_ms (0: off;
+     * a trip left by an earlier run is cleared at the first refused goal, as any trip) */
+    if (step_write(r, "bus watchdog", XL430_ADDR_BUS_WATCHDOG, 1, o->watchdog_ms / 20u) < 0)
         goto fail;
+    cJSON_AddNumberToObject(r->servo, "bus_watchdog_ms", o->watchdog_ms);
     if (step_write(r, "torque on", XL430_ADDR_TORQUE_ENABLE, 1, 1) < 0)
         goto fail;
     return 0;
@@ -517,12 +519,14 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
                 /* a goal refused as out of range: the bus watchdog tripped (the host stalled
                  * longer than its window); clear and re-arm it, and go on */
                 uint8_t wd = 0;
-                if (bus_read8(&r.bus, o->id, XL430_ADDR_BUS_WATCHDOG, &wd) == BUS_OK &&
+                if (o->watchdog_ms &&
+                    bus_read8(&r.bus, o->id, XL430_ADDR_BUS_WATCHDOG, &wd) == BUS_OK &&
                     wd == XL430_BUS_WATCHDOG_TRIPPED) {
                     r.watchdog_trips++;
                     record_error_st(&r, k, tk, "bus watchdog tripped", e1, st1);
                     bus_write8(&r.bus, o->id, XL430_ADDR_BUS_WATCHDOG, 0);
-                    bus_write8(&r.bus, o->id, XL430_ADDR_BUS_WATCHDOG, WATCHDOG_20MS);
+                    bus_write8(&r.bus, o->id, XL430_ADDR_BUS_WATCHDOG,
+                               (uint8_t)(o->watchdog_ms / 20u));
                     e1 = bus_write32(&r.bus, o->id, XL430_ADDR_GOAL_POSITION, (uint32_t)goal);
                     st1 = r.bus.last.status;
                 }
@@ -694,9 +698,11 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
     }
     if (model_torque >= 0 && drive_port_kind_of(r.port) == DRIVE_PORT_VIRTUAL && torque_end != 0) {
         /* Virtual clock only (a test's view): when the host could not switch torque off, let
-         * 600 ms pass and show what the servo's bus watchdog (set to 500 ms) did. */
-        drive_port_sleep_until(r.port, drive_port_now_us(r.port) + 600000u);
-        cJSON_AddNumberToObject(r.servo, "model_bus_watchdog_after_600ms",
+         * the watchdog window and 100 ms pass and show what the servo's bus watchdog did. */
+        uint64_t wait_ms = o->watchdog_ms + 100u;
+        drive_port_sleep_until(r.port, drive_port_now_us(r.port) + wait_ms * 1000u);
+        cJSON_AddNumberToObject(r.servo, "model_wait_ms", (double)wait_ms);
+        cJSON_AddNumberToObject(r.servo, "model_bus_watchdog_after_wait",
                                 drive_port_model_value(r.port, XL430_ADDR_BUS_WATCHDOG));
     }
     if (r.hw_error >= 0)

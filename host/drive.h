@@ -154,17 +154,21 @@ void drive_out_free(drive_out *o);
 #define DRIVE_MAX_FAULTS 8
 
 typedef struct {
-    const char *port;    /* see above */
-    const char *out_dir; /* created if missing */
-    uint8_t id;          /* servo ID (1) */
-    uint32_t baud;       /* line speed (1000000) */
-    double rate_hz;      /* control ticks per second (100) */
-    int hold_centre;     /* at the end hold the centre instead of torque off */
-    double periods;      /* periods to drive (0: the scene's run.periods) */
-    int via_firmware;    /* drive_run_firmware() */
-    int progress;        /* -1 auto (stderr is a tty or not), 0 never, 1 always */
-    int report;          /* print where the outputs are and the key numbers (1) */
-    int error_budget;    /* consecutive failed ticks before stopping (5) */
+    const char *port;     /* see above */
+    const char *out_dir;  /* created if missing */
+    uint8_t id;           /* servo ID (1) */
+    uint32_t baud;        /* line speed (1000000) */
+    double rate_hz;       /* control ticks per second (100) */
+    int hold_centre;      /* at the end hold the centre instead of torque off */
+    double periods;       /* periods to drive (0: the scene's run.periods) */
+    int via_firmware;     /* drive_run_firmware() */
+    int progress;         /* -1 auto (stderr is a tty or not), 0 never, 1 always */
+    int report;           /* print where the outputs are and the key numbers (1) */
+    int error_budget;     /* consecutive failed ticks before stopping (5) */
+    unsigned watchdog_ms; /* the servo's Bus Watchdog(98) window, ms (multiple of 20, 20..2540;
+                           * 0 off). Set at bring-up: should the host die without a safe stop
+                           * (SIGKILL, power), the servo stops this long after the last
+                           * instruction (it holds its position, torque stays on). 500 */
     /* in-process mock only */
     servo_faults faults;
     int ideal;                 /* the mock's ideal plant */

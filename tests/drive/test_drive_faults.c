@@ -98,7 +98,8 @@ int main(void)
     CHECK_EQ(rc, 1);
     CHECK(!strcmp(dt_str(s, "stopped_by"), "port lost"));
     CHECK_EQ(dt_num(s, "servo.torque_enable_end"), -1);
-    CHECK_EQ(dt_num(s, "servo.model_bus_watchdog_after_600ms"), 255);
+    CHECK_EQ(dt_num(s, "servo.model_wait_ms"), 600);
+    CHECK_EQ(dt_num(s, "servo.model_bus_watchdog_after_wait"), 255);
     CHECK(dt_num(s, "stats.measured") > 50);
     cJSON_Delete(s);
 

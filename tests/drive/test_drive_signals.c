@@ -6,7 +6,9 @@
  *   - SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE: exit 1, summary.json with stopped_by "signal"
  *     and the signal's name, torque off read back by the drive and by us;
  *   - SIGKILL (nothing can be done in the process): Torque Enable reads 1 afterwards, which shows
- *     that the check above can fail;
+ *     that the check above can fail; then only the servo's bus watchdog acts: with
+ *     --watchdog-ms 1000 it has not tripped 300 ms after the kill and has 1.3 s later (register
+ *     98 reads -1, the shaft is still, goals are refused), with --watchdog-ms 0 never;
  *   - --hold-centre and one SIGINT: the servo is left holding (torque on); two SIGINTs: torque off;
  *   - `cilium drive --port mock ... 2>&1 | head -c 10` (the reader of stderr goes away): the run
  *     ends with a safe stop instead of dying of SIGPIPE with torque on;
@@ -111,6 +113,44 @@ static int client_read8(uint16_t addr)
     return rc;
 }
 
+/* A second client's look after the drive: register 98, torque, the shaft over 300 ms, and
+ * whether a goal is taken (0 accepted, else the status error). */
+typedef struct {
+    int watchdog, torque, goal_status;
+    long drift; /* Present Position change over 300 ms, ticks */
+} look;
+
+static look client_look(void)
+{
+    look k = { -1, -1, -1, 9999 };
+    char err[256];
+    bus_host *h = bus_host_open(lnk, 1000000, err, sizeof err);
+    if (!h)
+        return k;
+    static uint8_t work[BUS_WORK_SIZE];
+    bus b;
+    bus_config c = bus_config_default();
+    bus_host_config(h, &c);
+    c.baud = 1000000;
+    c.margin_us = 20000;
+    bus_init(&b, &h->transport, work, sizeof work, &c);
+    uint8_t v = 0;
+    uint32_t p0 = 0, p1 = 0;
+    if (bus_read8(&b, 1, XL430_ADDR_BUS_WATCHDOG, &v) == BUS_OK)
+        k.watchdog = v;
+    if (bus_read8(&b, 1, XL430_ADDR_TORQUE_ENABLE, &v) == BUS_OK)
+        k.torque = v;
+    if (bus_read32(&b, 1, XL430_ADDR_PRESENT_POSITION, &p0) == BUS_OK) {
+        sleep_ms(300);
+        if (bus_read32(&b, 1, XL430_ADDR_PRESENT_POSITION, &p1) == BUS_OK)
+            k.drift = labs((long)(int32_t)p1 - (long)(int32_t)p0);
+    }
+    bus_error e = bus_write32(&b, 1, XL430_ADDR_GOAL_POSITION, 2048);
+    k.goal_status = e == BUS_OK ? 0 : e == BUS_ERR_STATUS ? (b.last.status & 0x7F) : -1;
+    bus_host_close(h);
+    return k;
+}
+
 static void client_torque_off(void)
 {
     char err[256];
@@ -207,6 +247,37 @@ int main(int argc, char **argv)
     CHECK_EQ(client_read8(XL430_ADDR_TORQUE_ENABLE), 1);
     client_torque_off();
 
+    /* after SIGKILL only the servo's bus watchdog (--watchdog-ms) acts: 1 s here. Looked at
+     * 300 ms after the kill it has not tripped (the window is honoured, not cut short); 1.3 s
+     * after that look (itself an instruction, which restarts the window) it has: register 98
+     * reads -1, the shaft has stopped, torque stays on (the XL430 stops, it does not let go),
+     * and a new goal is refused with a Data Range error until the host clears register 98 */
+    const char *dw = dt_dir("watchdog");
+    st = run_signalled(dw, "--watchdog-ms=1000", SIGKILL, 0);
+    CHECK(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL);
+    sleep_ms(300);
+    CHECK_EQ(client_read8(XL430_ADDR_BUS_WATCHDOG), 50);
+    sleep_ms(1300);
+    look k = client_look();
+    CHECK_EQ(k.watchdog, XL430_BUS_WATCHDOG_TRIPPED);
+    CHECK_EQ(k.torque, 1);
+    CHECK(k.drift <= 2);
+    CHECK_EQ(k.goal_status, XL430_ERR_DATA_RANGE);
+    printf(
+        "--watchdog-ms 1000, SIGKILL: tripped (98 = %d), shaft still (%ld ticks in 300 ms), goal "
+        "refused\n",
+        k.watchdog, k.drift);
+    client_torque_off();
+    /* --watchdog-ms 0: nothing trips; the servo takes the stranger's goal */
+    const char *dw0 = dt_dir("watchdog0");
+    st = run_signalled(dw0, "--watchdog-ms=0", SIGKILL, 0);
+    CHECK(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL);
+    sleep_ms(600);
+    k = client_look();
+    CHECK_EQ(k.watchdog, 0);
+    CHECK_EQ(k.goal_status, 0);
+    client_torque_off();
+
     /* --hold-centre: one SIGINT leaves it holding, a second one switches torque off */
     const char *dh = dt_dir("hold1");
     st = run_signalled(dh, "--hold-centre", SIGINT, 0);
@@ -263,5 +334,16 @@ int main(int argc, char **argv)
     CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
     CHECK_EQ(dt_num(s, "stats.measured"), 101);
     cJSON_Delete(s);
+
+    /* --watchdog-ms counts in the servo's 20 ms: anything else is refused (exit 2) */
+    const char *bad[] = { "30", "2560", "-20", "1e9", "abc" };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        snprintf(cmd, sizeof cmd,
+                 "\"%s\" drive --port mock:virtual \"%s\" --out \"%s\" --watchdog-ms %s "
+                 "2>/dev/null >/dev/null",
+                 cilium, RIG, dc, bad[i]);
+        st = system(cmd);
+        CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2);
+    }
     return test_summary();
 }
