@@ -15,8 +15,9 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: cilium replay LOG [--out DIR]\n"
                "  re-run the lockstep simulators from a cilium drive log (DIR/drive.log);\n"
-               "  writes DIR (replay) drive.csv, summary.json and plots. Exit 0 ok, 1 the run\n"
-               "  failed, 2 bad usage or log.\n");
+               "  writes DIR (replay) drive.csv, summary.json and plots. Every field of the log\n"
+               "  is checked (finite, in range) and so is its tick sequence: a damaged log is\n"
+               "  refused with its line named. Exit 0 ok, 1 the run failed, 2 bad usage or log.\n");
 }
 
 int cmd_replay(int argc, char **argv)
@@ -69,7 +70,7 @@ int cmd_replay(int argc, char **argv)
     drive_out out;
     drive_lockstep ls;
     int rc = 0;
-    if (drive_out_open(&out, &m, dir, NULL, err, sizeof err)) {
+    if (drive_out_open(&out, &m, dir, NULL, 0, err, sizeof err)) {
         fprintf(stderr, "cilium replay: %s\n", err);
         rc = 1;
     } else if (drive_lockstep_init(&ls, &m)) {

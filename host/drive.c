@@ -421,7 +421,7 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
         return 2;
     }
     drive_out out;
-    if (drive_out_open(&out, &m, o->out_dir, tree, err, sizeof err)) {
+    if (drive_out_open(&out, &m, o->out_dir, tree, o->rate_hz, err, sizeof err)) {
         fprintf(stderr, "cilium drive: %s\n", err);
         drive_port_close(r.port);
         sim_model_free(&m);
@@ -499,6 +499,7 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
                 if (kk > k) {
                     skipped += kk - k;
                     late += kk - k;
+                    drive_out_skip(&out, k, kk - k);
                     k = kk;
                     deadline = t0 + (uint64_t)llround((double)k * dt * 1e6);
                 }
@@ -585,6 +586,7 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
                 int32_t vel = dxl_get_s32(span + 2);
                 int32_t pos = dxl_get_s32(span + 6);
                 drive_input in;
+                in.k = k;
                 in.t = tk;
                 in.t_read = ((double)(tr0 + tr1) * 0.5 - (double)t0) * 1e-6;
                 in.theta_cmd = th;
@@ -609,6 +611,8 @@ int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, dr
                 measured++;
                 last_cmd = th;
                 last_meas = in.theta_meas;
+            } else {
+                drive_out_miss(&out, k);
             }
             /* late: the tick's work ran past the next deadline */
             uint64_t next_deadline = t0 + (uint64_t)llround((double)(k + 1) * dt * 1e6);

@@ -44,6 +44,7 @@
 
 /* One tick's inputs (what the log records). */
 typedef struct {
+    long k;            /* the tick's number (0 at the run's first tick) */
     double t;          /* s: the tick's scheduled time: the command is the profile there, and
                         * both simulators are advanced to it (the measurement is attributed to
                         * it; its true time is t_read) */
@@ -78,13 +79,34 @@ sim_status drive_lockstep_step(drive_lockstep *ls, const drive_input *in, drive_
 
 /* ---- Exact log ---- */
 
-/* Header: "cilium-drive-log 1", then "scene " + the merged scene (one line of JSON), then one
- * line per measured tick: "tick" and the six drive_input doubles in field order as C99 hex
- * floats (%a), and a final "stop REASON" line. */
-int drive_log_header(FILE *f, const cJSON *scene);
+/* Format 2, one record a line:
+ *   cilium-drive-log 2
+ *   scene JSON       the merged scene, one line
+ *   rate R           ticks per second (C99 hex float)
+ *   tick K t t_read theta_cmd theta_meas omega_meas load_nm
+ *                    a measured tick: its number K (decimal) and the six drive_input doubles in
+ *                    field order as C99 hex floats (%a), exact
+ *   miss K           tick K ran but gave no measurement (a failed transaction)
+ *   skip K N         ticks K .. K+N-1 were skipped (the host fell more than a tick behind)
+ *   ticks N          the run ran ticks 0 .. N-1
+ *   stop REASON      the last line
+ * Every tick number from 0 to N-1 has exactly one tick, miss or skip record, in order, so a
+ * deleted or repeated line is seen. A run that was killed ends without the ticks and stop lines;
+ * its log is still read. Format 1 (no numbers, no rate) is read as before, with no sequence
+ * check. */
+#define DRIVE_LOG_LINE_MAX  (1u << 20) /* bytes in one line (the scene line is the longest) */
+#define DRIVE_LOG_TICKS_MAX 20000000L  /* records: 2000 Hz for over 2 h */
+#define DRIVE_LOG_T_MAX     1e6        /* s: the latest tick time accepted */
+#define DRIVE_LOG_OMEGA_MAX 60.0       /* rad/s: beyond any XL430 speed (61 rev/min) */
+#define DRIVE_LOG_LOAD_MAX  1.5        /* N m: Present Load's +-1000 x the stall torque */
+
+int drive_log_header(FILE *f, const cJSON *scene, double rate_hz);
 int drive_log_tick(FILE *f, const drive_input *in);
-/* Read a log: the scene (caller cJSON_Delete) and the inputs (malloc'd, caller free). Returns 0
- * or -1 with a message naming the line. */
+/* Read a log: the scene (caller cJSON_Delete) and the measured inputs (malloc'd, caller free).
+ * Every field is checked (finite and in its range: t in [0, DRIVE_LOG_T_MAX], t on tick K's
+ * time K / rate, t_read within [t - 1, t + 60] s, angles within the servo's turn, |omega| and
+ * |load| below the bounds above) and the tick sequence as described. Returns 0 or -1 with a
+ * message naming the line and the field. */
 int drive_log_read(const char *path, cJSON **scene, drive_input **in, size_t *n, char *err,
                    size_t errlen);
 
@@ -131,18 +153,25 @@ typedef struct {
     plot_series *ps_meas, *ps_cmd;
     double next_plot_t;
     double *x, *y; /* [N+1] scratch */
+    long next_k;   /* the log: the next tick number to record */
     /* the side-by-side kymographs: the last samples_per_period samples (a ring) */
     int kcap, kcount, khead;
     double *kt;           /* [kcap] times */
     double *kmeas, *kcmd; /* [kcap][N-1] curvature of each prediction */
 } drive_out;
 
-/* Create dir if needed and open the CSV (and the log when scene is not NULL). */
-int drive_out_open(drive_out *o, const sim_model *m, const char *dir, const cJSON *scene, char *err,
-                   size_t errlen);
-/* Record one tick (after drive_lockstep_step). 0, or -1 when a file cannot be written. */
+/* Create dir if needed and open the CSV (and the log, at rate_hz ticks/s, when scene is not
+ * NULL). */
+int drive_out_open(drive_out *o, const sim_model *m, const char *dir, const cJSON *scene,
+                   double rate_hz, char *err, size_t errlen);
+/* Record one measured tick (after drive_lockstep_step). 0, or -1 when a file cannot be
+ * written. */
 int drive_out_tick(drive_out *o, drive_lockstep *ls, const drive_input *in, const drive_pred *p);
-/* Close the files (the log gets its "stop REASON" line when reason is not NULL). */
+/* The log's records of ticks without a measurement: tick k failed; n ticks from k skipped. */
+int drive_out_miss(drive_out *o, long k);
+int drive_out_skip(drive_out *o, long k, long n);
+/* Close the files (the log gets its "ticks N" and "stop REASON" lines when reason is not
+ * NULL). */
 void drive_out_close(drive_out *o, const char *stop_reason);
 /* angle.png, beat.png, kymographs.png (both predictions side by side, one colour scale),
  * pred_measured/ and pred_commanded/ {waveform,kymograph}.png. */

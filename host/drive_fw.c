@@ -151,7 +151,7 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
     double lo = m.drive.centre - m.drive.amplitude, hi = m.drive.centre + m.drive.amplitude;
     drive_out out;
     drive_lockstep ls;
-    if (drive_out_open(&out, &m, o->out_dir, tree, err, sizeof err)) {
+    if (drive_out_open(&out, &m, o->out_dir, tree, o->rate_hz, err, sizeof err)) {
         fprintf(stderr, "cilium drive: %s\n", err);
         sim_model_free(&m);
         return 1;
@@ -253,6 +253,7 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
                        &aurad, &goal, &pos, &vel, &load, &to, &crc, &lt) != 11)
                 continue;
             drive_input in;
+            in.k = k;
             in.t = (double)t_ms * 1e-3;
             in.t_read = (double)now_ms * 1e-3;
             in.theta_cmd = (double)aurad * 1e-6;
@@ -262,8 +263,10 @@ int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON 
             ticks = k + 1;
             late = lt;
             bus_err = to + crc;
-            if (measured && in.t <= out.rows.rows[out.rows.n - 1].in.t)
+            if (k < out.next_k || (measured && in.t <= out.rows.rows[out.rows.n - 1].in.t))
                 continue;
+            if (k > out.next_k) /* slots the board skipped (it fell behind) */
+                drive_out_skip(&out, out.next_k, k - out.next_k);
             drive_pred p;
             const char *serr = NULL;
             struct timespec a, b;

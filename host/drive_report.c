@@ -309,8 +309,8 @@ static int mkdir_p(const char *dir)
     return mkdir(p, 0777) && errno != EEXIST ? -1 : 0;
 }
 
-int drive_out_open(drive_out *o, const sim_model *m, const char *dir, const cJSON *scene, char *err,
-                   size_t errlen)
+int drive_out_open(drive_out *o, const sim_model *m, const char *dir, const cJSON *scene,
+                   double rate_hz, char *err, size_t errlen)
 {
     memset(o, 0, sizeof *o);
     o->m = m;
@@ -325,7 +325,7 @@ int drive_out_open(drive_out *o, const sim_model *m, const char *dir, const cJSO
     drive_csv_header(o->csv);
     if (scene) {
         o->log = open_in(dir, "drive.log", err, errlen);
-        if (!o->log || drive_log_header(o->log, scene)) {
+        if (!o->log || drive_log_header(o->log, scene, rate_hz)) {
             if (o->log)
                 snprintf(err, errlen, "%s/drive.log: cannot write", dir);
             drive_out_close(o, NULL);
@@ -370,6 +370,7 @@ int drive_out_tick(drive_out *o, drive_lockstep *ls, const drive_input *in, cons
     int rc = fflush(o->csv);
     if (o->log && (drive_log_tick(o->log, in) || fflush(o->log)))
         rc = -1;
+    o->next_k = in->k + 1;
     if (drive_rows_push(&o->rows, in, p))
         rc = -1;
     /* shapes for the waveform and kymograph: samples_per_period a period, the last kept */
@@ -392,11 +393,23 @@ int drive_out_tick(drive_out *o, drive_lockstep *ls, const drive_input *in, cons
     return rc ? -1 : 0;
 }
 
+int drive_out_miss(drive_out *o, long k)
+{
+    o->next_k = k + 1;
+    return o->log && (fprintf(o->log, "miss %ld\n", k) < 0 || fflush(o->log)) ? -1 : 0;
+}
+
+int drive_out_skip(drive_out *o, long k, long n)
+{
+    o->next_k = k + n;
+    return o->log && (fprintf(o->log, "skip %ld %ld\n", k, n) < 0 || fflush(o->log)) ? -1 : 0;
+}
+
 void drive_out_close(drive_out *o, const char *stop_reason)
 {
     if (o->log) {
         if (stop_reason)
-            fprintf(o->log, "stop %s\n", stop_reason);
+            fprintf(o->log, "ticks %ld\nstop %s\n", o->next_k, stop_reason);
         fclose(o->log);
     }
     if (o->csv)

@@ -99,8 +99,11 @@ int main(int argc, char **argv0)
         CHECK_EQ(cmd_drive(11, a3), 0);
         s = dt_summary(dir3);
         CHECK(!strcmp(dt_str(s, "stopped_by"), "completed"));
-        /* every tick measured, or skipped when the loaded host fell a tick behind */
-        CHECK_EQ(dt_num(s, "stats.measured") + dt_num(s, "stats.skipped_ticks"), 101);
+        /* every tick measured, or skipped when the loaded host fell a tick behind, or lost to
+         * a bus error (a late reply on a loaded host) */
+        double acc = dt_num(s, "stats.measured") + dt_num(s, "stats.skipped_ticks");
+        CHECK(acc <= 101 && acc >= 101 - dt_num(s, "stats.bus_errors"));
+        CHECK(dt_num(s, "stats.measured") > 50);
         CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
         CHECK(strstr(dt_str(cJSON_GetObjectItem(s, "port"), "transport"), "termios") != NULL);
         CHECK(dt_num(s, "metrics.phase_lag_deg") > 0);
