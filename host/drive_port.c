@@ -3,6 +3,7 @@
 #include "drive_port.h"
 
 #include "bus_host.h"
+#include "bus_virtual.h"
 #include "servo.h"
 #include "xl430.h"
 
@@ -20,13 +21,12 @@
 
 struct drive_port {
     drive_port_kind kind;
-    bus_transport vt; /* the virtual transport (DRIVE_PORT_VIRTUAL) */
+    bus_virtual vt;   /* the virtual-clock transport (DRIVE_PORT_VIRTUAL) */
     bus_host *host;   /* path, or the pty slave (DRIVE_PORT_MOCK) */
     servo_bus *sb;    /* mock kinds */
     servo_unit *unit; /* the servo (its slot does not move) */
     uint8_t id;
     uint32_t baud;
-    uint64_t vnow; /* virtual clock, us */
     /* pty mock */
     pthread_t thr;
     int thr_started;
@@ -36,58 +36,6 @@ struct drive_port {
     uint64_t t0; /* CLOCK_MONOTONIC at the mock's time 0 */
     char desc[1024];
 };
-
-/* ---- the virtual transport: the servo model on a virtual clock ---- */
-
-/* Bytes from the host take their wire time (10 bits each) and arrive together at its end. */
-static int v_write(void *ctx, const uint8_t *data, size_t n)
-{
-    drive_port *p = ctx;
-    if (servo_bus_disconnected(p->sb))
-        return -EPIPE;
-    p->vnow += ((uint64_t)n * 10u * 1000000u + p->baud - 1u) / p->baud;
-    servo_bus_rx(p->sb, data, n, p->vnow);
-    return 0;
-}
-
-/* Jump the clock to the next reply byte (or the deadline) and hand out what is due. */
-static int v_read(void *ctx, uint8_t *buf, size_t cap, size_t *got, uint64_t deadline_us)
-{
-    drive_port *p = ctx;
-    *got = 0;
-    for (;;) {
-        if (servo_bus_disconnected(p->sb))
-            return -EIO; /* the line is dead: a pty mock hangs up, the read sees EIO */
-        size_t n = servo_bus_tx(p->sb, p->vnow, buf, cap);
-        if (n) {
-            /* take every byte of the reply due at once: jump to the last queued byte */
-            *got = n;
-            return 0;
-        }
-        uint64_t next = servo_bus_next_tx_us(p->sb);
-        if (next == UINT64_MAX || next > deadline_us) {
-            if (deadline_us > p->vnow)
-                p->vnow = deadline_us;
-            servo_bus_advance(p->sb, p->vnow);
-            return 0;
-        }
-        p->vnow = next > p->vnow ? next : p->vnow;
-    }
-}
-
-static int v_flush(void *ctx)
-{
-    drive_port *p = ctx;
-    uint8_t junk[256];
-    while (servo_bus_tx(p->sb, p->vnow, junk, sizeof junk) > 0) {
-    }
-    return 0;
-}
-
-static uint64_t v_now(void *ctx)
-{
-    return ((drive_port *)ctx)->vnow;
-}
 
 /* ---- the pty mock: a thread serving the model on the master side ---- */
 
@@ -224,12 +172,7 @@ drive_port *drive_port_open(const drive_opts *o, char *err, size_t errlen)
     }
     if (is_virtual) {
         p->kind = DRIVE_PORT_VIRTUAL;
-        p->vt.ctx = p;
-        p->vt.write = v_write;
-        p->vt.read = v_read;
-        p->vt.flush_input = v_flush;
-        p->vt.set_baud = NULL;
-        p->vt.now_us = v_now;
+        bus_virtual_init(&p->vt, p->sb, o->baud, 0);
         snprintf(p->desc, sizeof p->desc,
                  "in-process mock XL430 on a virtual clock (bytes at %u bit/s)", (unsigned)o->baud);
         return p;
@@ -284,7 +227,7 @@ drive_port_kind drive_port_kind_of(const drive_port *p)
 
 const bus_transport *drive_port_transport(drive_port *p)
 {
-    return p->kind == DRIVE_PORT_VIRTUAL ? &p->vt : &p->host->transport;
+    return p->kind == DRIVE_PORT_VIRTUAL ? &p->vt.transport : &p->host->transport;
 }
 
 void drive_port_bus_config(const drive_port *p, bus_config *c)
@@ -304,15 +247,13 @@ const char *drive_port_describe(const drive_port *p)
 
 uint64_t drive_port_now_us(drive_port *p)
 {
-    return p->kind == DRIVE_PORT_VIRTUAL ? p->vnow : mono_us();
+    return p->kind == DRIVE_PORT_VIRTUAL ? p->vt.now_us : mono_us();
 }
 
 int drive_port_sleep_until(drive_port *p, uint64_t t_us)
 {
     if (p->kind == DRIVE_PORT_VIRTUAL) {
-        if (t_us > p->vnow)
-            p->vnow = t_us;
-        servo_bus_advance(p->sb, p->vnow);
+        bus_virtual_advance(&p->vt, t_us);
         return 0;
     }
     struct timespec ts = { (time_t)(t_us / 1000000u), (long)(t_us % 1000000u) * 1000 };

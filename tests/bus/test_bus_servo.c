@@ -1,79 +1,20 @@
-/* The bus end to end against the virtual XL430 (sim/servo) on a virtual clock: a transport
- * that hands the bus's bytes to servo_bus_rx() after their time on the wire and the servo's
- * bytes back when servo_bus_tx() says they are due. Independent truths: the e-manual's
- * factory values of the control table (PROTOCOL.md 3), values written and read back through
- * the model's own API, and the model's reply timing (Return Delay Time plus 10 bit times a
- * byte) against the bus's timeout formula with no margin and no latency. */
+/* The bus end to end against the virtual XL430 (sim/servo) on a virtual clock, through the
+ * host's virtual-clock transport (host/bus_virtual: the bus's bytes reach servo_bus_rx() after
+ * their time on the wire, the servo's come back when servo_bus_tx() says they are due). Independent
+ * truths: the e-manual's factory values of the control table (PROTOCOL.md 3), values written and
+ * read back through the model's own API, and the model's reply timing (Return Delay Time plus 10
+ * bit times a byte) against the bus's timeout formula with no margin and no latency. */
 #include "bus.h"
+#include "bus_virtual.h"
 #include "servo.h"
 #include "test.h"
 #include "xl430.h"
 
 #include <string.h>
 
-typedef struct {
-    servo_bus sb;
-    uint64_t now; /* virtual us */
-    uint32_t baud;
-    unsigned writes;
-} line;
-
-static line L;
-
-/* The bytes go out one after another at the line's baud; the servo hears them at the end. */
-static int l_write(void *ctx, const uint8_t *data, size_t n)
-{
-    line *l = ctx;
-    l->writes++;
-    uint64_t wire = ((uint64_t)n * 10u * 1000000u + l->baud - 1u) / l->baud;
-    l->now += wire;
-    servo_bus_rx(&l->sb, data, n, l->now);
-    return 0;
-}
-
-/* Return the bytes due by now; else jump to the next byte if it is due by the deadline. */
-static int l_read(void *ctx, uint8_t *buf, size_t cap, size_t *got, uint64_t deadline)
-{
-    line *l = ctx;
-    for (;;) {
-        *got = servo_bus_tx(&l->sb, l->now, buf, cap);
-        if (*got > 0)
-            return 0;
-        uint64_t next = servo_bus_next_tx_us(&l->sb);
-        if (next > deadline) {
-            if (l->now < deadline)
-                l->now = deadline;
-            servo_bus_advance(&l->sb, l->now);
-            return 0;
-        }
-        if (next > l->now)
-            l->now = next;
-    }
-}
-
-static int l_flush(void *ctx)
-{
-    line *l = ctx;
-    uint8_t junk[256];
-    while (servo_bus_tx(&l->sb, l->now, junk, sizeof junk) > 0) {
-    }
-    return 0;
-}
-
-static int l_baud(void *ctx, uint32_t baud)
-{
-    line *l = ctx;
-    l->baud = baud;
-    servo_bus_set_client_baud(&l->sb, baud);
-    return 0;
-}
-
-static uint64_t l_now(void *ctx)
-{
-    return ((line *)ctx)->now;
-}
-
-static bus_transport T = { &L, l_write, l_read, l_flush, l_baud, l_now };
+/* the servo bus and the virtual line to it (host/bus_virtual) */
+static servo_bus SB;
+static bus_virtual L;
 static uint8_t work[BUS_WORK_SIZE];
 static bus B;
 
@@ -82,21 +23,19 @@ static bus B;
  * times): only the line's own timing, which the model must keep within. */
 static void setup(const servo_faults *f)
 {
-    memset(&L, 0, sizeof L);
     servo_plant plant;
     servo_plant_default(&plant);
-    servo_bus_init(&L.sb, &plant, f);
-    CHECK(servo_bus_add(&L.sb, 1, 1) != NULL);
-    CHECK(servo_bus_add(&L.sb, 2, 1) != NULL);
-    L.baud = 57600;
-    L.now = 1000;
+    servo_bus_init(&SB, &plant, f);
+    CHECK(servo_bus_add(&SB, 1, 1) != NULL);
+    CHECK(servo_bus_add(&SB, 2, 1) != NULL);
+    bus_virtual_init(&L, &SB, 57600, 1000);
     bus_config c = bus_config_default();
     c.baud = 57600;
     c.latency_us = 0;
     c.margin_us = 5;
     c.return_delay_us = 500; /* Return Delay Time(9) = 250 */
     c.retries = 0;
-    CHECK_EQ(bus_init(&B, &T, work, sizeof work, &c), BUS_OK);
+    CHECK_EQ(bus_init(&B, &L.transport, work, sizeof work, &c), BUS_OK);
 }
 
 static servo_faults one_fault(servo_fault_kind k, int32_t arg)
@@ -167,7 +106,7 @@ static void test_factory_values(void)
 static void test_writes(void)
 {
     setup(NULL);
-    servo_unit *u1 = servo_bus_unit(&L.sb, 1), *u2 = servo_bus_unit(&L.sb, 2);
+    servo_unit *u1 = servo_bus_unit(&SB, 1), *u2 = servo_bus_unit(&SB, 2);
     uint8_t v8 = 0;
     uint16_t v16 = 0;
     uint32_t v32 = 0;
@@ -232,8 +171,8 @@ static void test_group(void)
     dxl_put_u32(goals, 1234);
     dxl_put_u32(goals + 4, 3840);
     CHECK_EQ(bus_sync_write(&B, XL430_ADDR_GOAL_POSITION, 4, ids, 2, goals), BUS_OK);
-    CHECK_EQ(servo_unit_read_value(servo_bus_unit(&L.sb, 2), XL430_ADDR_GOAL_POSITION, 4), 1234);
-    CHECK_EQ(servo_unit_read_value(servo_bus_unit(&L.sb, 1), XL430_ADDR_GOAL_POSITION, 4), 3840);
+    CHECK_EQ(servo_unit_read_value(servo_bus_unit(&SB, 2), XL430_ADDR_GOAL_POSITION, 4), 1234);
+    CHECK_EQ(servo_unit_read_value(servo_bus_unit(&SB, 1), XL430_ADDR_GOAL_POSITION, 4), 3840);
 
     uint8_t data[8];
     bus_reply rep[2];
@@ -249,7 +188,7 @@ static void test_group(void)
     /* Present Position of both (signed 4 bytes) agrees with the model's shaft. */
     CHECK_EQ(bus_sync_read(&B, XL430_ADDR_PRESENT_POSITION, 4, ids, 2, data, rep), BUS_OK);
     CHECK_EQ((int32_t)dxl_get_u32(data),
-             servo_unit_read_value(servo_bus_unit(&L.sb, 2), XL430_ADDR_PRESENT_POSITION, 4));
+             servo_unit_read_value(servo_bus_unit(&SB, 2), XL430_ADDR_PRESENT_POSITION, 4));
 
     uint8_t a[4], b[1];
     bus_bulk_item items[2] = { { 1, XL430_ADDR_GOAL_POSITION, 4, a, { BUS_OK, 0 } },
@@ -283,10 +222,10 @@ static void test_motion(void)
     CHECK_EQ(bus_read32(&B, 1, XL430_ADDR_PRESENT_POSITION, &start), BUS_OK);
     CHECK_EQ(bus_write32(&B, 1, XL430_ADDR_GOAL_POSITION, start + 500u), BUS_OK);
     /* Poll for up to 2 s of virtual time. */
-    uint64_t until = L.now + 2000000u;
+    uint64_t until = L.now_us + 2000000u;
     uint8_t moving = 1;
-    while (L.now < until) {
-        L.now += 10000;
+    while (L.now_us < until) {
+        L.now_us += 10000;
         CHECK_EQ(bus_read32(&B, 1, XL430_ADDR_PRESENT_POSITION, &pos), BUS_OK);
         CHECK_EQ(bus_read8(&B, 1, XL430_ADDR_MOVING, &moving), BUS_OK);
         if (!moving && (int32_t)(pos - start) > 400)
@@ -340,7 +279,7 @@ static void test_faults(void)
     /* Overload: the alert bit on every reply; data still valid; Hardware Error Status 0x20. */
     f = one_fault(SERVO_FAULT_OVERLOAD, 0);
     setup(&f);
-    L.now += 5000;
+    L.now_us += 5000;
     CHECK_EQ(bus_read32(&B, 1, XL430_ADDR_VELOCITY_LIMIT, &v), BUS_ERR_ALERT);
     CHECK_EQ(v, 265);
     CHECK(B.last.status & BUS_STATUS_ALERT);
@@ -354,7 +293,7 @@ static void test_baud(void)
 {
     servo_faults f = one_fault(SERVO_FAULT_BAUD, 0);
     setup(&f);
-    servo_bus_set_client_baud(&L.sb, 57600);
+    servo_bus_set_client_baud(&SB, 57600);
     /* Baud Rate(8) = 3 is 1 Mbps: the reply still comes at 57 600, then the servo switches. */
     CHECK_EQ(bus_write8(&B, 1, XL430_ADDR_BAUD_RATE, 3), BUS_OK);
     CHECK_EQ(bus_ping(&B, 1, NULL), BUS_ERR_TIMEOUT); /* we are still at 57 600 */
