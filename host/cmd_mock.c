@@ -1,15 +1,15 @@
 /* cmd_mock.c: `cilium mock`, the virtual XL430 bus on a pty, a unix socket or stdio (see
  * cmd_mock.h). The transport moves bytes and time; everything else is sim/servo. */
-/* posix_openpt, ptsname (XSI) and ppoll (GNU) */
 #define _GNU_SOURCE
 #include "cmd_mock.h"
 
+#include "bus_host.h"
+#include "bus_serve.h"
 #include "servo.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
-#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,8 +17,6 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
-#include <termios.h>
-#include <time.h>
 #include <unistd.h>
 
 typedef enum { T_PTY, T_LISTEN, T_CONNECT, T_STDIO } transport_kind;
@@ -29,13 +27,6 @@ static void on_signal(int sig)
 {
     (void)sig;
     stop_requested = 1;
-}
-
-static uint64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
 }
 
 static void usage(FILE *f)
@@ -82,39 +73,16 @@ static int set_nonblock(int fd)
     return fl < 0 ? -1 : fcntl(fd, F_SETFL, fl | O_NONBLOCK);
 }
 
-/* A pty with a raw slave at the servo's baud; prints the slave path. */
+/* A pty with a raw slave at the servo's baud (host/bus_serve); prints the slave path. */
 static int open_pty(transport *t, uint32_t bps, const char *link)
 {
-    int m = posix_openpt(O_RDWR | O_NOCTTY);
-    if (m < 0 || grantpt(m) != 0 || unlockpt(m) != 0) {
-        fprintf(stderr, "cilium mock: cannot create a pseudo-terminal: %s\n", strerror(errno));
+    char name[256], err[300];
+    int m, hold;
+    if (bus_serve_open_pty(bps, &m, &hold, name, sizeof name, err, sizeof err) != 0) {
+        fprintf(stderr, "cilium mock: %s\n", err);
         return -1;
     }
-    const char *name = ptsname(m);
-    if (!name) {
-        fprintf(stderr, "cilium mock: ptsname: %s\n", strerror(errno));
-        return -1;
-    }
-    /* Raw slave (its default is cooked: echo, canonical input, output processing). On Linux
-     * tcsetattr on the master sets the slave's termios. */
-    struct termios tio;
-    if (tcgetattr(m, &tio) == 0) {
-        cfmakeraw(&tio);
-        tio.c_cflag |= CLOCAL | CREAD;
-        speed_t sp = bps == 9600      ? B9600
-                     : bps == 57600   ? B57600
-                     : bps == 115200  ? B115200
-                     : bps == 1000000 ? B1000000
-                     : bps == 2000000 ? B2000000
-                     : bps == 3000000 ? B3000000
-                     : bps == 4000000 ? B4000000
-                                      : B57600;
-        cfsetispeed(&tio, sp);
-        cfsetospeed(&tio, sp);
-        tcsetattr(m, TCSANOW, &tio);
-    }
-    t->slave_fd = open(name, O_RDWR | O_NOCTTY | O_NONBLOCK);
-    set_nonblock(m);
+    t->slave_fd = hold;
     t->rfd = t->wfd = m;
     if (link) {
         unlink(link);
@@ -199,14 +167,6 @@ static int open_listen(transport *t, const char *path)
     return 0;
 }
 
-static void close_client(transport *t)
-{
-    if (t->kind == T_LISTEN && t->rfd >= 0) {
-        close(t->rfd);
-        t->rfd = t->wfd = -1;
-    }
-}
-
 static void close_all(transport *t)
 {
     if (t->kind == T_STDIO)
@@ -227,125 +187,56 @@ static void close_all(transport *t)
 /* ---- The loop ---- */
 static servo_bus the_bus; /* large; one per process */
 
-/* One traffic-log line: time (s since start), direction, bytes in hex. */
-static void log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n)
-{
-    if (!log || !n)
-        return;
-    fprintf(log, "%.6f %s %zu:", (double)t_us * 1e-6, dir, n);
-    for (size_t i = 0; i < n; i++)
-        fprintf(log, " %02X", p[i]);
-    fputc('\n', log);
-}
-
-/* Write as much of buf[*len] as the fd takes now; keep the rest. */
-static int flush_out(transport *t, uint8_t *buf, size_t *len)
-{
-    while (*len && t->wfd >= 0) {
-        ssize_t w = write(t->wfd, buf, *len);
-        if (w < 0) {
-            if (errno == EAGAIN || errno == EINTR)
-                return 0;
-            if (errno == EIO || errno == EPIPE || errno == ECONNRESET) {
-                *len = 0; /* nobody there: the bytes are lost, as on an open line */
-                return t->kind == T_LISTEN ? 0 : -1;
-            }
-            fprintf(stderr, "cilium mock: write: %s\n", strerror(errno));
-            return -1;
-        }
-        memmove(buf, buf + w, *len - (size_t)w);
-        *len -= (size_t)w;
-    }
-    return 0;
-}
-
+/* Serve the bus on the transport (host/bus_serve) until a signal, the peer's end or the
+ * disconnect fault. */
 static int serve(transport *t, servo_bus *b, FILE *log)
 {
-    uint64_t t0 = mono_us();
-    static uint8_t out[SERVO_OUT_CAP];
-    size_t out_len = 0;
-    uint8_t in[4096];
-    int eof = 0; /* stdio: input ended; send what is still due, then stop */
+    static bus_serve sv; /* large (the output buffer); one per process */
+    bus_serve_init(&sv, b, t->rfd, t->wfd);
+    sv.accept_fd = t->listen_fd;
+    sv.is_pty = t->kind == T_PTY;
+    sv.log = log;
     while (!stop_requested) {
-        uint64_t now = mono_us() - t0;
-        size_t got = servo_bus_tx(b, now, out + out_len, sizeof out - out_len);
-        log_bytes(log, now, "tx", out + out_len, got);
-        out_len += got;
-        if (flush_out(t, out, &out_len) != 0)
+        bus_serve_event ev = bus_serve_step(&sv);
+        if (t->kind == T_LISTEN)
+            t->rfd = t->wfd = sv.rfd; /* the current client, closed by close_all */
+        switch (ev) {
+        case BUS_SERVE_OK:
+        case BUS_SERVE_ACCEPTED:
+            break;
+        case BUS_SERVE_GONE: /* nobody there: a listening server waits for the next client */
+            if (t->kind != T_LISTEN)
+                return 1;
+            break;
+        case BUS_SERVE_WRITE_FAILED:
+            fprintf(stderr, "cilium mock: write: %s\n", strerror(sv.err_no));
             return 1;
-        if (eof && !out_len && !servo_bus_pending(b))
-            return 0;
-        if (servo_bus_disconnected(b)) {
+        case BUS_SERVE_POLL_FAILED:
+            fprintf(stderr, "cilium mock: poll: %s\n", strerror(sv.err_no));
+            return 1;
+        case BUS_SERVE_DISCONNECT:
             fprintf(stderr, "cilium mock: fault: disconnected\n");
             if (log)
-                fprintf(log, "%.6f fault disconnect\n", (double)now * 1e-6);
+                fprintf(log, "%.6f fault disconnect\n", (double)(bus_host_now_us() - sv.t0) * 1e-6);
             close_all(t);
             return 0;
-        }
-        /* Sleep until the next byte is due (the plant catches up when woken), at most 20 ms
-         * so that timed faults fire on time. */
-        uint64_t next = servo_bus_next_tx_us(b);
-        uint64_t wait = next == UINT64_MAX || next > now + 20000 ? 20000 : next - now;
-        if (out_len)
-            wait = wait < 1000 ? wait : 1000;
-        struct pollfd pf[2];
-        int npf = 0;
-        if (eof) {
-            /* only waiting for output */
-        } else if (t->rfd >= 0) {
-            pf[npf].fd = t->rfd;
-            pf[npf].events = POLLIN;
-            npf++;
-        } else if (t->listen_fd >= 0) {
-            pf[npf].fd = t->listen_fd;
-            pf[npf].events = POLLIN;
-            npf++;
-        }
-        struct timespec ts = { (time_t)(wait / 1000000u), (long)(wait % 1000000u) * 1000 };
-        int r = ppoll(pf, (nfds_t)npf, &ts, NULL);
-        if (r < 0) {
-            if (errno == EINTR)
-                continue;
-            fprintf(stderr, "cilium mock: poll: %s\n", strerror(errno));
-            return 1;
-        }
-        if (r == 0)
-            continue;
-        if (t->rfd < 0 && t->listen_fd >= 0) { /* a new client */
-            int c = accept(t->listen_fd, NULL, NULL);
-            if (c >= 0) {
-                set_nonblock(c);
-                t->rfd = t->wfd = c;
-            }
-            continue;
-        }
-        if (!(pf[0].revents & (POLLIN | POLLHUP | POLLERR)))
-            continue;
-        ssize_t n = read(t->rfd, in, sizeof in);
-        now = mono_us() - t0;
-        if (n > 0) {
-            if (t->kind == T_PTY)
-                servo_bus_set_client_baud(b, cmd_mock_tty_baud(t->rfd));
-            log_bytes(log, now, "rx", in, (size_t)n);
-            servo_bus_rx(b, in, (size_t)n, now);
-        } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
-            if (t->kind == T_PTY && n < 0 && errno == EIO) {
-                usleep(10000); /* no slave open (should not happen: we hold one) */
-                continue;
-            }
+        case BUS_SERVE_DONE:
+            return 0;
+        case BUS_SERVE_CLOSED:
             if (t->kind == T_LISTEN) {
-                close_client(t);
-                continue;
+                close(sv.rfd);
+                sv.rfd = sv.wfd = t->rfd = t->wfd = -1;
+                break;
             }
-            if (t->kind == T_STDIO && n == 0) {
-                eof = 1;
-                continue;
+            if (t->kind == T_STDIO && sv.err_no == 0) {
+                sv.input_ended = 1; /* send what is still due, then stop */
+                break;
             }
-            if (n == 0)
+            if (sv.err_no == 0)
                 fprintf(stderr, "cilium mock: peer closed\n");
             else
-                fprintf(stderr, "cilium mock: read: %s\n", strerror(errno));
-            return n == 0 ? 0 : 1;
+                fprintf(stderr, "cilium mock: read: %s\n", strerror(sv.err_no));
+            return sv.err_no == 0 ? 0 : 1;
         }
     }
     return 0;

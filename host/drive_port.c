@@ -1,21 +1,18 @@
 /* drive_port.c: the servo end of `cilium drive` (see drive_port.h). */
-#define _GNU_SOURCE /* posix_openpt, grantpt, unlockpt, ptsname */
 #include "drive_port.h"
 
 #include "bus_host.h"
+#include "bus_serve.h"
 #include "bus_virtual.h"
 #include "servo.h"
 #include "xl430.h"
 
 #include <errno.h>
-#include <fcntl.h>
-#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -33,11 +30,11 @@ struct drive_port {
     pthread_mutex_t mu;
     atomic_int stop;
     int master, slave_hold;
-    uint64_t t0; /* CLOCK_MONOTONIC at the mock's time 0 */
+    bus_serve *serve; /* the server of the pty's master end */
     char desc[1024];
 };
 
-/* ---- the pty mock: a thread serving the model on the master side ---- */
+/* ---- the pty mock: a thread serving the model on the master side (host/bus_serve) ---- */
 
 static uint64_t mono_us(void)
 {
@@ -47,77 +44,16 @@ static uint64_t mono_us(void)
 static void *mock_thread(void *arg)
 {
     drive_port *p = arg;
-    uint8_t out[4096], in[4096];
-    size_t out_len = 0;
     while (!atomic_load(&p->stop)) {
-        uint64_t now = mono_us() - p->t0;
-        pthread_mutex_lock(&p->mu);
-        size_t got = servo_bus_tx(p->sb, now, out + out_len, sizeof out - out_len);
-        int dead = servo_bus_disconnected(p->sb);
-        uint64_t next = servo_bus_next_tx_us(p->sb);
-        pthread_mutex_unlock(&p->mu);
-        out_len += got;
-        while (out_len) {
-            ssize_t w = write(p->master, out, out_len);
-            if (w <= 0)
-                break; /* full or nobody there: try again after the poll */
-            memmove(out, out + w, out_len - (size_t)w);
-            out_len -= (size_t)w;
-        }
-        if (dead) {
+        if (bus_serve_step(p->serve) == BUS_SERVE_DISCONNECT) {
             /* the disconnect fault: hang up (the slave then reads EIO / 0) */
             close(p->master);
             close(p->slave_hold);
             p->master = p->slave_hold = -1;
             return NULL;
         }
-        uint64_t wait = next == UINT64_MAX || next > now + 2000 ? 2000 : next - now;
-        if (out_len && wait > 500)
-            wait = 500;
-        /* wake when the next reply byte is due (us resolution: a ms poll would add up to a
-         * millisecond to every reply) */
-        struct pollfd pf = { p->master, POLLIN, 0 };
-        struct timespec ts = { 0, (long)wait * 1000 };
-        int r = ppoll(&pf, 1, &ts, NULL);
-        if (r <= 0 || !(pf.revents & POLLIN))
-            continue;
-        ssize_t n = read(p->master, in, sizeof in);
-        if (n > 0) {
-            now = mono_us() - p->t0;
-            pthread_mutex_lock(&p->mu);
-            servo_bus_rx(p->sb, in, (size_t)n, now);
-            pthread_mutex_unlock(&p->mu);
-        }
     }
     return NULL;
-}
-
-/* A pty pair with a raw slave; the master is served by the thread. Returns the slave path. */
-static const char *open_pty(drive_port *p, char *err, size_t errlen)
-{
-    int m = posix_openpt(O_RDWR | O_NOCTTY);
-    if (m < 0 || grantpt(m) != 0 || unlockpt(m) != 0) {
-        snprintf(err, errlen, "mock: cannot create a pseudo-terminal: %s", strerror(errno));
-        if (m >= 0)
-            close(m);
-        return NULL;
-    }
-    const char *name = ptsname(m);
-    struct termios tio;
-    if (!name || tcgetattr(m, &tio) != 0) {
-        snprintf(err, errlen, "mock: pty: %s", strerror(errno));
-        close(m);
-        return NULL;
-    }
-    cfmakeraw(&tio);
-    tio.c_cflag |= CLOCAL | CREAD;
-    tcsetattr(m, TCSANOW, &tio);
-    /* hold a slave of our own so that the master never sees EIO between client opens */
-    p->slave_hold = open(name, O_RDWR | O_NOCTTY | O_NONBLOCK);
-    int fl = fcntl(m, F_GETFL);
-    fcntl(m, F_SETFL, fl | O_NONBLOCK);
-    p->master = m;
-    return name;
 }
 
 drive_port *drive_port_open(const drive_opts *o, char *err, size_t errlen)
@@ -179,16 +115,28 @@ drive_port *drive_port_open(const drive_opts *o, char *err, size_t errlen)
     }
     p->kind = DRIVE_PORT_MOCK;
     pthread_mutex_init(&p->mu, NULL);
-    const char *slave = open_pty(p, err, errlen);
-    char slave_path[128];
-    if (slave)
-        snprintf(slave_path, sizeof slave_path, "%s", slave);
-    p->host = slave ? bus_host_open_termios(slave_path, o->baud, err, errlen) : NULL;
+    char slave_path[128], perr[300];
+    int ok = bus_serve_open_pty(o->baud, &p->master, &p->slave_hold, slave_path, sizeof slave_path,
+                                perr, sizeof perr) == 0;
+    if (!ok)
+        snprintf(err, errlen, "mock: %s", perr);
+    p->host = ok ? bus_host_open_termios(slave_path, o->baud, err, errlen) : NULL;
     if (!p->host) {
         drive_port_close(p);
         return NULL;
     }
-    p->t0 = mono_us();
+    p->serve = malloc(sizeof *p->serve);
+    if (!p->serve) {
+        snprintf(err, errlen, "out of memory");
+        drive_port_close(p);
+        return NULL;
+    }
+    /* short sleeps: the drive's thread changes the load between the mock's steps */
+    bus_serve_init(p->serve, p->sb, p->master, p->master);
+    p->serve->is_pty = 1;
+    p->serve->mu = &p->mu;
+    p->serve->max_wait_us = 2000;
+    p->serve->out_wait_us = 500;
     atomic_store(&p->stop, 0);
     if (pthread_create(&p->thr, NULL, mock_thread, p) != 0) {
         snprintf(err, errlen, "mock: cannot start its thread");
@@ -216,6 +164,7 @@ void drive_port_close(drive_port *p)
         close(p->slave_hold);
     if (p->kind == DRIVE_PORT_MOCK)
         pthread_mutex_destroy(&p->mu);
+    free(p->serve);
     free(p->sb);
     free(p);
 }
