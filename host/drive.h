@@ -6,14 +6,20 @@
  * `cilium replay` re-runs bit for bit; the report (drive_report.c) compares commanded, measured
  * and predicted waveforms.
  *
+ * One session, two tick sources: drive_session.c runs the stages (open, bring-up, tick, safe
+ * stop, report) around a tick source: drive_host.c, the host as the bus master (drive_run), or
+ * drive_fw.c, the firmware's telemetry (drive_run_firmware).
+ *
  * Ports (drive_port.c), chosen by the --port string:
  *   PATH, unix:PATH   a real servo (U2D2, a board's pass-through) or an external `cilium mock`:
  *                     the host is the bus master through host/bus_host (real time, no load);
- *   mock              an in-process virtual XL430 (sim/servo) served by a thread on a pty pair;
+ *   mock              an in-process virtual XL430 (sim/servo) served by a thread on a pty pair
+ *                     (host/bus_serve, the server behind `cilium mock` too);
  *                     the drive talks to the slave through the termios transport like to any
  *                     pty, and the thread applies the lockstep simulator's actuator torque to
  *                     the shaft (load = -M_act, SI N m at the output shaft); real time;
- *   mock:virtual      the same servo model behind a bus_transport on a virtual clock: bytes take
+ *   mock:virtual      the same servo model behind the virtual-clock transport (host/bus_virtual,
+ *                     also the bus tests' line to the model): bytes take
  *                     their wire time, the tick clock jumps to each deadline, nothing sleeps.
  *                     Deterministic, for tests and the benchmark.
  * Why in-process for the load: a separate `cilium mock` has no channel for an external torque,

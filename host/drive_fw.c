@@ -1,11 +1,15 @@
-/* drive_fw.c: `cilium drive --via firmware`: the firmware is the bus master (README "Firmware",
- * host-link line protocol); the host configures it (set ...), starts it, and feeds each
- * telemetry line (T k t_ms now_ms angle_urad goal position velocity load timeouts crc late) to
- * the same lockstep simulators and outputs as the direct drive. The tick clock is the board's;
- * the host cannot load the servo (it is behind the firmware). */
+/* drive_fw.c: `cilium drive --via firmware`, the firmware's telemetry as the tick source of a
+ * drive session (drive_session.h): the firmware is the bus master (its host-link line
+ * protocol); the host configures it (set ...), starts it, and hands each telemetry line
+ * (T k t_ms now_ms angle_urad goal position velocity load timeouts crc late) to the session as
+ * a measured tick, so the same lockstep simulators and outputs follow it as the host's own
+ * drive. The tick clock is the board's; the host cannot load the servo (it is behind the
+ * firmware); the safe stop is the firmware's, asked for with "stop" (a second signal: "quit",
+ * torque off at once). */
 #include "drive.h"
 
 #include "bus_host.h"
+#include "drive_session.h"
 #include "drive_signal.h"
 #include "scene.h"
 #include "xl430.h"
@@ -28,6 +32,15 @@ typedef struct {
     char buf[2048];
     size_t len;
 } link_t;
+
+/* The source's state. */
+typedef struct {
+    link_t l;
+    int stop_sent, quit_sent, done; /* done: the firmware reported its stop (or quit) */
+    int bringup_fails;
+    long quit_waits;
+    int torque_end; /* from the firmware's STOPPED / FAULT / quit line, -1 unknown */
+} fw_t;
 
 /* Next line (without LF, CR dropped) into out, waiting up to timeout_ms; 1 got, 0 timeout,
  * -1 transport error. */
@@ -118,256 +131,230 @@ static const char *field(const char *line, const char *key, char *out, size_t ca
     return NULL;
 }
 
-int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON *tree,
-                       drive_result *res)
+/* Torque from a STOPPED or FAULT line's torque= field. */
+static int line_torque(const char *line)
 {
+    char v[64];
+    if (!field(line, "torque", v, sizeof v))
+        return -1;
+    return !strcmp(v, "off") ? 0 : !strcmp(v, "on") ? 1 : -1;
+}
+
+static int fw_open(drive_session *s)
+{
+    fw_t *f = s->state;
+    const drive_opts *o = s->o;
     char err[640];
-    sim_model m;
-    scene_info info;
-    drive_stdio_guard();
-    if (scene_validate(scene_name, tree, &info, err, sizeof err) ||
-        info.model != SCENE_MODEL_LINKS) {
-        fprintf(stderr, "cilium drive: %s\n",
-                info.model != SCENE_MODEL_LINKS ? "not a links scene" : err);
-        return 2;
-    }
-    if (scene_build(tree, &m, &info)) {
-        fprintf(stderr, "cilium drive: out of memory\n");
-        return 1;
-    }
-    double dt = 1.0 / o->rate_hz;
-    long dt_ms = lround(dt * 1000.0);
-    if (dt_ms < 1 || fabs((double)dt_ms - dt * 1000.0) > 1e-9) {
+    f->torque_end = -1;
+    long dt_ms = lround(s->dt * 1000.0);
+    if (dt_ms < 1 || fabs((double)dt_ms - s->dt * 1000.0) > 1e-9) {
         fprintf(stderr,
                 "cilium drive: --via firmware: --rate %g: the firmware's period is whole "
                 "ms (1000/HZ must be an integer)\n",
                 o->rate_hz);
-        sim_model_free(&m);
         return 2;
     }
-    double T = m.drive.period;
-    double periods = o->periods > 0 ? o->periods : m.periods;
-    long nt = (long)floor(periods * T / dt + 1e-9) + 1;
-    double lo = m.drive.centre - m.drive.amplitude, hi = m.drive.centre + m.drive.amplitude;
-    drive_out out;
-    drive_lockstep ls;
-    if (drive_out_open(&out, &m, o->out_dir, tree, o->rate_hz, err, sizeof err)) {
-        fprintf(stderr, "cilium drive: %s\n", err);
-        sim_model_free(&m);
-        return 1;
-    }
-    if (drive_lockstep_init(&ls, &m)) {
-        drive_out_free(&out);
-        sim_model_free(&m);
-        return 1;
-    }
-    link_t l;
-    memset(&l, 0, sizeof l);
-    l.h = bus_host_open(o->port, 1000000, err, sizeof err);
-    if (!l.h) {
+    f->l.h = bus_host_open(o->port, 1000000, err, sizeof err);
+    if (!f->l.h) {
         fprintf(stderr, "cilium drive: --via firmware: host link: %s\n", err);
-        drive_lockstep_free(&ls);
-        drive_out_free(&out);
-        sim_model_free(&m);
         return 2;
     }
-    drive_signals sigs;
-    drive_signals_install(&sigs);
+    cJSON_AddStringToObject(s->port, "port", o->port);
+    cJSON_AddStringToObject(s->port, "via", "firmware (host link; the board is the bus master)");
+    cJSON_AddNumberToObject(s->port, "rate_hz", o->rate_hz);
+    cJSON_AddStringToObject(s->port, "load", "none (the servo is behind the firmware)");
+    return 0;
+}
 
-    const char *stopped_by = NULL;
-    char detail[300] = "", why[300] = "";
-    int torque_end = -1;
-    long measured = 0, ticks = 0, late = 0, bus_err = 0, quit_waits = 0;
-    double sim_wall = 0;
-    /* configure: the profile, its clamp, the period, the servo */
-    double pv_rad = 1.25 * m.drive.amplitude * (2 * 3.14159265358979323846 / T);
+/* Configure the firmware (the profile, its clamp, the period, the servo) and start it. */
+static int fw_bring_up(drive_session *s)
+{
+    fw_t *f = s->state;
+    const drive_opts *o = s->o;
+    const sim_model *m = &s->m;
+    double dt = s->dt, T = m->drive.period;
+    char why[300], detail[340];
+    double pv_rad = 1.25 * m->drive.amplitude * (2 * 3.14159265358979323846 / T);
     long pv = lround(ceil(pv_rad / XL430_VELOCITY_UNIT_RAD_S));
     long pa =
         lround(ceil(0.25 * (double)pv * XL430_VELOCITY_UNIT_RAD_S / dt / XL430_ACCEL_UNIT_RAD_S2));
     struct {
         const char *k;
         double v;
-    } sets[] = { { "amplitude", m.drive.amplitude },
+    } sets[] = { { "amplitude", m->drive.amplitude },
                  { "period", T },
-                 { "centre", m.drive.centre },
-                 { "phase", m.drive.phase },
-                 { "ramp", m.drive.ramp_periods },
-                 { "min", lo - 1e-9 },
-                 { "max", hi + 1e-9 },
-                 { "dt_ms", (double)dt_ms },
-                 { "cycles", (double)nt },
+                 { "centre", m->drive.centre },
+                 { "phase", m->drive.phase },
+                 { "ramp", m->drive.ramp_periods },
+                 { "min", s->lo - 1e-9 },
+                 { "max", s->hi + 1e-9 },
+                 { "dt_ms", (double)lround(dt * 1000.0) },
+                 { "cycles", (double)s->nt },
                  { "id", o->id },
                  { "baud", o->baud },
                  { "profile_velocity", (double)(pv < 1 ? 1 : pv) },
                  { "profile_acceleration", (double)(pa > 32767 ? 32767 : pa) } };
-    if (link_cmd(&l, why, sizeof why, "ping", NULL, 0)) {
-        stopped_by = "no firmware";
-        snprintf(detail, sizeof detail, "ping: %s", why);
+    if (link_cmd(&f->l, why, sizeof why, "ping", NULL, 0)) {
+        drive_session_stop(s, "no firmware", "ping: %s", why);
+        return -1;
     }
-    if (!stopped_by && link_cmd(&l, why, sizeof why, "set kind sine", NULL, 0)) {
-        stopped_by = "firmware refused";
-        snprintf(detail, sizeof detail, "%s", why);
+    if (link_cmd(&f->l, why, sizeof why, "set kind sine", NULL, 0)) {
+        drive_session_stop(s, "firmware refused", "%s", why);
+        return -1;
     }
-    for (size_t i = 0; !stopped_by && i < sizeof sets / sizeof sets[0]; i++) {
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++) {
         /* plain decimals, at most 15 digits (the firmware's parser) */
         double x = sets[i].v;
         int whole = x == floor(x) && fabs(x) < 1e15;
-        if (link_cmd(&l, why, sizeof why, whole ? "set %s %.0f" : "set %s %.9f", sets[i].k, x)) {
-            stopped_by = "firmware refused";
+        if (link_cmd(&f->l, why, sizeof why, whole ? "set %s %.0f" : "set %s %.9f", sets[i].k, x)) {
             snprintf(detail, sizeof detail, "set %s: %s", sets[i].k, why);
+            drive_session_stop(s, "firmware refused", "%s", detail);
+            return -1;
         }
     }
-    if (!stopped_by && link_cmd(&l, why, sizeof why, "start", NULL, 0)) {
-        stopped_by = "firmware refused";
-        snprintf(detail, sizeof detail, "start: %s", why);
+    if (link_cmd(&f->l, why, sizeof why, "start", NULL, 0)) {
+        drive_session_stop(s, "firmware refused", "start: %s", why);
+        return -1;
     }
-    int bringup_fails = 0, stopping = 0, quitting = 0;
-    int tty = o->progress < 0 ? isatty(2) : o->progress;
-    char line[300], v[64];
-    while (!stopped_by) {
-        if (drive_signal_stop() && !stopping) {
-            link_send(&l, "stop");
-            stopping = 1;
+    return 0;
+}
+
+/* Lines until the next telemetry tick or the firmware's end. */
+static drive_tick_kind fw_next(drive_session *s, drive_input *in)
+{
+    fw_t *f = s->state;
+    char line[300];
+    for (;;) {
+        if (drive_signal_stop() && !f->stop_sent) {
+            link_send(&f->l, "stop");
+            f->stop_sent = 1;
         }
-        if (drive_signal_urgent() && !quitting) {
+        if (drive_signal_urgent() && !f->quit_sent) {
             /* a second signal: the firmware's quit switches torque off at once */
-            link_send(&l, "quit");
-            quitting = 1;
+            link_send(&f->l, "quit");
+            f->quit_sent = 1;
         }
-        int r = link_line(&l, line, sizeof line, 5000);
+        int r = link_line(&f->l, line, sizeof line, 5000);
         if (r < 0) {
-            stopped_by = "port lost";
-            snprintf(detail, sizeof detail, "host link: %s", strerror(errno));
-            break;
+            drive_session_stop(s, "port lost", "host link: %s", strerror(errno));
+            return DRIVE_TICK_END;
         }
         if (r == 0) {
-            if (drive_signal_stop() && !(quitting && ++quit_waits > 20))
+            if (drive_signal_stop() && !(f->quit_sent && ++f->quit_waits > 20))
                 continue;
-            stopped_by = "firmware silent";
-            snprintf(detail, sizeof detail, "no line for 5 s");
-            break;
+            drive_session_stop(s, "firmware silent", "%s", "no line for 5 s");
+            return DRIVE_TICK_END;
         }
         if (!strncmp(line, "T ", 2)) {
             long k, t_ms, now_ms, aurad, goal, pos, vel, load, to, crc, lt;
             if (sscanf(line + 2, "%ld %ld %ld %ld %ld %ld %ld %ld %ld %ld %ld", &k, &t_ms, &now_ms,
                        &aurad, &goal, &pos, &vel, &load, &to, &crc, &lt) != 11)
                 continue;
-            drive_input in;
-            in.k = k;
-            in.t = (double)t_ms * 1e-3;
-            in.t_read = (double)now_ms * 1e-3;
-            in.theta_cmd = (double)aurad * 1e-6;
-            in.theta_meas = xl430_ticks_to_rad((int32_t)pos);
-            in.omega_meas = xl430_vel_to_rad_s((int32_t)vel);
-            in.load_nm = xl430_load_to_fraction((int32_t)load) * STALL_NM;
-            ticks = k + 1;
-            late = lt;
-            bus_err = to + crc;
-            if (k < out.next_k || (measured && in.t <= out.rows.rows[out.rows.n - 1].in.t))
+            s->ticks = k + 1;
+            s->late = lt;
+            s->bus_errors = to + crc;
+            double t = (double)t_ms * 1e-3;
+            if (k < s->out.next_k || (s->measured && t <= s->out.rows.rows[s->out.rows.n - 1].in.t))
                 continue;
-            if (k > out.next_k) /* slots the board skipped (it fell behind) */
-                drive_out_skip(&out, out.next_k, k - out.next_k);
-            drive_pred p;
-            const char *serr = NULL;
-            struct timespec a, b;
-            clock_gettime(CLOCK_MONOTONIC, &a);
-            if (drive_lockstep_step(&ls, &in, &p, &serr) != SIM_OK) {
-                stopped_by = "simulator failed";
-                snprintf(detail, sizeof detail, "%s", serr ? serr : "");
-                link_send(&l, "stop");
-                break;
+            if (k > s->out.next_k) { /* slots the board skipped (it fell behind) */
+                s->skipped += k - s->out.next_k;
+                drive_out_skip(&s->out, s->out.next_k, k - s->out.next_k);
             }
-            clock_gettime(CLOCK_MONOTONIC, &b);
-            sim_wall += (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
-            drive_out_tick(&out, &ls, &in, &p);
-            measured++;
-            if (o->progress && measured % 25 == 0)
-                fprintf(stderr,
-                        "%scilium drive: firmware tick %ld/%ld cmd=%+7.2f meas=%+7.2f deg%s",
-                        tty ? "\r" : "", k + 1, nt, in.theta_cmd * DEG, in.theta_meas * DEG,
-                        tty ? "" : "\n");
-        } else if (!strncmp(line, "BRINGUP fail", 12) || !strncmp(line, "BRINGUP refused", 15)) {
-            if (++bringup_fails >= 3 || line[8] == 'r') {
-                link_send(&l, "stop");
-                stopped_by = line[8] == 'r' ? "wrong model" : "no servo";
-                snprintf(detail, sizeof detail, "%s", line);
+            in->k = k;
+            in->t = t;
+            in->t_read = (double)now_ms * 1e-3;
+            in->theta_cmd = (double)aurad * 1e-6;
+            in->theta_meas = xl430_ticks_to_rad((int32_t)pos);
+            in->omega_meas = xl430_vel_to_rad_s((int32_t)vel);
+            in->load_nm = xl430_load_to_fraction((int32_t)load) * STALL_NM;
+            return DRIVE_TICK_MEASURED;
+        }
+        if (!strncmp(line, "BRINGUP fail", 12) || !strncmp(line, "BRINGUP refused", 15)) {
+            if (++f->bringup_fails >= 3 || line[8] == 'r') {
+                drive_session_stop(s, line[8] == 'r' ? "wrong model" : "no servo", "%s", line);
+                return DRIVE_TICK_END;
             }
-        } else if (quitting && !strncmp(line, "OK quit", 7)) {
-            stopped_by = "signal";
+        } else if (f->quit_sent && !strncmp(line, "OK quit", 7)) {
+            char detail[320];
             snprintf(detail, sizeof detail, "%s twice: %.200s",
                      drive_signal_name(drive_signal_stop()), line);
-            torque_end = strstr(line, "torque=off") ? 0 : -1;
+            drive_session_stop(s, "signal", "%s", detail);
+            f->torque_end = strstr(line, "torque=off") ? 0 : -1;
+            f->done = 1;
+            return DRIVE_TICK_END;
         } else if (!strncmp(line, "STOPPED", 7)) {
-            stopped_by = drive_signal_stop() ? "signal" : "completed";
-            snprintf(detail, sizeof detail, "%s", line);
-            if (field(line, "torque", v, sizeof v))
-                torque_end = !strcmp(v, "off") ? 0 : !strcmp(v, "on") ? 1 : -1;
+            drive_session_stop(s, drive_signal_stop() ? "signal" : "completed", "%s", line);
+            f->torque_end = line_torque(line);
+            f->done = 1;
+            return DRIVE_TICK_END;
         } else if (!strncmp(line, "FAULT", 5)) {
+            char v[64] = "";
             field(line, "reason", v, sizeof v);
-            stopped_by = !strcmp(v, "alert")     ? "servo error"
-                         : !strcmp(v, "timeout") ? "servo not answering"
-                                                 : "bus errors";
-            snprintf(detail, sizeof detail, "%s", line);
-            if (field(line, "torque", v, sizeof v))
-                torque_end = !strcmp(v, "off") ? 0 : -1;
+            drive_session_stop(s,
+                               !strcmp(v, "alert")     ? "servo error"
+                               : !strcmp(v, "timeout") ? "servo not answering"
+                                                       : "bus errors",
+                               "%s", line);
+            f->torque_end = line_torque(line) == 0 ? 0 : -1;
+            f->done = 1;
+            return DRIVE_TICK_END;
         }
     }
-    if (o->progress && tty)
-        fputc('\n', stderr);
-    drive_out_close(&out, stopped_by);
-    cJSON *sum = cJSON_CreateObject();
-    cJSON_AddItemToObject(sum, "scene", cJSON_Duplicate(tree, 1));
-    cJSON *warn = cJSON_AddArrayToObject(sum, "warnings");
-    cJSON *po = cJSON_AddObjectToObject(sum, "port");
-    cJSON_AddStringToObject(po, "port", o->port);
-    cJSON_AddStringToObject(po, "via", "firmware (host link; the board is the bus master)");
-    cJSON_AddNumberToObject(po, "rate_hz", o->rate_hz);
-    cJSON_AddStringToObject(po, "load", "none (the servo is behind the firmware)");
-    cJSON_AddStringToObject(sum, "stopped_by", stopped_by ? stopped_by : "unknown");
-    cJSON_AddStringToObject(sum, "stop_detail", detail);
-    drive_metrics(&out.rows, &m, cJSON_AddObjectToObject(sum, "metrics"), warn);
-    cJSON *st = cJSON_AddObjectToObject(sum, "stats");
-    cJSON_AddNumberToObject(st, "ticks", (double)ticks);
-    cJSON_AddNumberToObject(st, "ticks_planned", (double)nt);
-    cJSON_AddNumberToObject(st, "measured", (double)measured);
-    cJSON_AddNumberToObject(st, "late_ticks", (double)late);
-    cJSON_AddNumberToObject(st, "bus_errors", (double)bus_err);
-    cJSON_AddNumberToObject(st, "sim_wall_s", sim_wall);
-    cJSON_AddNumberToObject(st, "sim_share_of_tick", ticks ? sim_wall / ((double)ticks * dt) : 0);
-    cJSON *sv = cJSON_AddObjectToObject(sum, "servo");
-    cJSON_AddNumberToObject(sv, "torque_enable_end", torque_end);
-    if (measured >= 2 && drive_out_plots(&out, err, sizeof err))
-        cJSON_AddItemToArray(warn, cJSON_CreateString(err));
-    char path[4096];
-    snprintf(path, sizeof path, "%s/summary.json", o->out_dir);
-    char *txt = cJSON_Print(sum);
-    FILE *f = txt ? fopen(path, "w") : NULL;
-    int wrote = f && fputs(txt, f) >= 0;
-    if (f && fclose(f))
-        wrote = 0;
-    cJSON_free(txt);
-    int rc = stopped_by && !strcmp(stopped_by, "completed") && wrote ? 0 : 1;
-    if (o->report)
-        printf("cilium drive: %s: via firmware: %s after %ld ticks (%ld measured); %s\n",
-               o->out_dir, stopped_by ? stopped_by : "unknown", ticks, measured, detail);
-    if (rc)
-        fprintf(stderr, "cilium drive: via firmware: stopped by %s: %s\n",
-                stopped_by ? stopped_by : "unknown", detail);
-    if (res) {
-        memset(res, 0, sizeof *res);
-        res->stopped_by = stopped_by;
-        res->ticks = ticks;
-        res->measured = measured;
-        res->late_ticks = late;
-        res->bus_errors = bus_err;
-        res->torque_enable_end = torque_end;
-        res->model_torque_end = -1;
+}
+
+/* The firmware's own safe stop: when the host ended the run (a simulator failure, a bring-up
+ * that never came up), ask for it and wait up to 5 s for its STOPPED or FAULT line. */
+static int fw_safe_stop(drive_session *s)
+{
+    fw_t *f = s->state;
+    char line[300];
+    if (f->done)
+        return f->torque_end;
+    if (!f->stop_sent && link_send(&f->l, "stop") == 0)
+        f->stop_sent = 1;
+    uint64_t end = bus_host_now_us() + 5000000u;
+    while (bus_host_now_us() < end) {
+        int r = link_line(&f->l, line, sizeof line, 500);
+        if (r < 0)
+            break;
+        if (r > 0 && (!strncmp(line, "STOPPED", 7) || !strncmp(line, "FAULT", 5)))
+            return line_torque(line);
     }
-    cJSON_Delete(sum);
-    bus_host_close(l.h);
-    drive_signals_restore(&sigs);
-    drive_lockstep_free(&ls);
-    drive_out_free(&out);
-    sim_model_free(&m);
+    return -1;
+}
+
+static void fw_report(drive_session *s, cJSON *stats)
+{
+    (void)stats;
+    cJSON_AddNumberToObject(s->servo, "torque_enable_end", s->torque_end);
+}
+
+static void fw_close(drive_session *s)
+{
+    fw_t *f = s->state;
+    bus_host_close(f->l.h);
+    f->l.h = NULL;
+}
+
+static const drive_source fw_source = {
+    .via = " via firmware",
+    .open = fw_open,
+    .bring_up = fw_bring_up,
+    .next = fw_next,
+    .safe_stop = fw_safe_stop,
+    .report = fw_report,
+    .close = fw_close,
+};
+
+int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON *tree,
+                       drive_result *res)
+{
+    fw_t *f = calloc(1, sizeof *f);
+    if (!f) {
+        fprintf(stderr, "cilium drive: out of memory\n");
+        return 1;
+    }
+    int rc = drive_session_run(o, scene_name, tree, &fw_source, f, res);
+    free(f);
     return rc;
 }
