@@ -1,6 +1,13 @@
 # host/: the cilium tool. cilium.c holds main() and the subcommand table; every other .c
 # here is part of cilium_host, which tests link against.
 cilium_folder_library(cilium_host ${CMAKE_CURRENT_SOURCE_DIR} EXCLUDE cilium.c)
+# host/drive/ (the drive session) and host/transport/ (the byte transports and the servo's
+# servers) are part of cilium_host too.
+file(GLOB cilium_host_folders CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/drive/*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/transport/*.c)
+target_sources(cilium_host PRIVATE ${cilium_host_folders})
+target_include_directories(cilium_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/drive
+                           ${CMAKE_CURRENT_SOURCE_DIR}/transport)
 if(cilium_host_SCOPE STREQUAL "PUBLIC")
   target_compile_options(cilium_host PRIVATE ${CILIUM_WARNINGS})
   target_compile_definitions(cilium_host PRIVATE _POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
