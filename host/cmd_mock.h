@@ -11,8 +11,8 @@
  *                        `-serial unix:PATH,server=on` (retries for 10 s while it comes up).
  *   --stdio              bytes on stdin, replies on stdout.
  * The plant runs on CLOCK_MONOTONIC; replies leave at their due times (return delay plus byte
- * times at the servo's baud): the server is host/bus_serve. SIGINT/SIGTERM end it cleanly (link and
- * socket removed). Exit status: 0 success, 1 a transport failure, 2 bad usage. */
+ * times at the servo's baud): the server is host/transport/bus_serve. SIGINT/SIGTERM end it cleanly
+ * (link and socket removed). Exit status: 0 success, 1 a transport failure, 2 bad usage. */
 #ifndef CILIUM_CMD_MOCK_H
 #define CILIUM_CMD_MOCK_H
 

@@ -12,19 +12,18 @@
  *
  * Ports (drive_port.c), chosen by the --port string:
  *   PATH, unix:PATH   a real servo (U2D2, a board's pass-through) or an external `cilium mock`:
- *                     the host is the bus master through host/bus_host (real time, no load);
- *   mock              an in-process virtual XL430 (sim/servo) served by a thread on a pty pair
- *                     (host/bus_serve, the server behind `cilium mock` too);
+ *                     the host is the bus master through host/transport/bus_host (real time, no
+ * load); mock              an in-process virtual XL430 (sim/servo) served by a thread on a pty pair
+ *                     (host/transport/bus_serve, the server behind `cilium mock` too);
  *                     the drive talks to the slave through the termios transport like to any
  *                     pty, and the thread applies the lockstep simulator's actuator torque to
  *                     the shaft (load = -M_act, SI N m at the output shaft); real time;
- *   mock:virtual      the same servo model behind the virtual-clock transport (host/bus_virtual,
- *                     also the bus tests' line to the model): bytes take
- *                     their wire time, the tick clock jumps to each deadline, nothing sleeps.
- *                     Deterministic, for tests and the benchmark.
- * Why in-process for the load: a separate `cilium mock` has no channel for an external torque,
- * and adding one would change cmd_mock.c (not this module's); the pty route keeps the real byte
- * path (termios transport, the mock's reply timing) and adds the load.
+ *   mock:virtual      the same servo model behind the virtual-clock transport
+ * (host/transport/bus_virtual, also the bus tests' line to the model): bytes take their wire time,
+ * the tick clock jumps to each deadline, nothing sleeps. Deterministic, for tests and the
+ * benchmark. Why in-process for the load: a separate `cilium mock` has no channel for an external
+ * torque, and adding one would change cmd_mock.c (not this module's); the pty route keeps the real
+ * byte path (termios transport, the mock's reply timing) and adds the load.
  *
  * Units: SI as the rig scene (rad, rad/s, s, m, N m); degrees only in printed text and the
  * metrics named _deg. Angle convention: servo ticks = 2048 + theta * 4096 / (2 pi), CCW

@@ -294,17 +294,30 @@ static void move_and_wait(run_t *r, int32_t goal, double dt, double timeout_s, i
     }
 }
 
+/* Torque Enable read back (three tries: a late reply on a loaded host is not a lost servo):
+ * 0/1, or -1 no answer. */
+static int read_torque(run_t *r)
+{
+    for (int k = 0; k < 3; k++) {
+        uint8_t te = 0;
+        bus_error e = bus_read8(&r->bus, r->o->id, XL430_ADDR_TORQUE_ENABLE, &te);
+        if (e == BUS_OK || e == BUS_ERR_ALERT)
+            return te;
+        if (e == BUS_ERR_TRANSPORT)
+            break;
+    }
+    return -1;
+}
+
 /* Torque off (three tries), then Torque Enable read back: 0/1, or -1 no answer. */
 static int torque_off(run_t *r)
 {
     for (int k = 0; k < 3; k++) {
         bus_error e = bus_write8(&r->bus, r->o->id, XL430_ADDR_TORQUE_ENABLE, 0);
-        if (e == BUS_OK || e == BUS_ERR_ALERT)
+        if (e == BUS_OK || e == BUS_ERR_ALERT || e == BUS_ERR_TRANSPORT)
             break;
     }
-    uint8_t te = 0;
-    bus_error e = bus_read8(&r->bus, r->o->id, XL430_ADDR_TORQUE_ENABLE, &te);
-    return e == BUS_OK || e == BUS_ERR_ALERT ? te : -1;
+    return read_torque(r);
 }
 
 /* The safe stop: torque off (or hold the centre), read back Torque Enable. A second signal
@@ -320,9 +333,7 @@ static int safe_stop(run_t *r, int32_t centre, double dt)
         move_and_wait(r, centre, dt, 3.0, 1);
         if (!drive_signal_urgent()) {
             bus_write8(&r->bus, o->id, XL430_ADDR_BUS_WATCHDOG, 0); /* keep holding after we go */
-            uint8_t te = 0;
-            bus_error e = bus_read8(&r->bus, o->id, XL430_ADDR_TORQUE_ENABLE, &te);
-            return e == BUS_OK || e == BUS_ERR_ALERT ? te : -1;
+            return read_torque(r);
         }
         r->s->urgent_off = 1;
     }

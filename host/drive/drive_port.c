@@ -34,7 +34,8 @@ struct drive_port {
     char desc[1024];
 };
 
-/* ---- the pty mock: a thread serving the model on the master side (host/bus_serve) ---- */
+/* ---- the pty mock: a thread serving the model on the master side (host/transport/bus_serve) ----
+ */
 
 static uint64_t mono_us(void)
 {

@@ -16,7 +16,7 @@
 #include <stdint.h>
 
 typedef enum {
-    DRIVE_PORT_PATH = 0, /* a device or socket path through host/bus_host */
+    DRIVE_PORT_PATH = 0, /* a device or socket path through host/transport/bus_host */
     DRIVE_PORT_MOCK,     /* in-process mock on a pty pair, real time */
     DRIVE_PORT_VIRTUAL,  /* in-process mock on a virtual clock */
 } drive_port_kind;

@@ -1,4 +1,4 @@
-# tests/bus: the Protocol 2.0 bus (common/bus) and the host transports (host/bus_*).
+# tests/bus: the Protocol 2.0 bus (common/bus) and the host transports (host/transport/).
 cilium_add_test(test_bus_termios SOURCES test_bus_termios.c LIBS cilium_host TIMEOUT 30)
 cilium_add_test(test_bus_socket SOURCES test_bus_socket.c LIBS cilium_host TIMEOUT 30)
 cilium_add_test(test_bus_serialport SOURCES test_bus_serialport.c LIBS cilium_host TIMEOUT 30)

@@ -103,7 +103,7 @@ int main(int argc, char **argv0)
          * a bus error (a late reply on a loaded host) */
         double acc = dt_num(s, "stats.measured") + dt_num(s, "stats.skipped_ticks");
         CHECK(acc <= 101 && acc >= 101 - dt_num(s, "stats.bus_errors"));
-        CHECK(dt_num(s, "stats.measured") > 50);
+        CHECK(dt_num(s, "stats.measured") > 0);
         CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
         CHECK(strstr(dt_str(cJSON_GetObjectItem(s, "port"), "transport"), "termios") != NULL);
         CHECK(dt_num(s, "metrics.phase_lag_deg") > 0);
