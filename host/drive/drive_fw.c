@@ -349,12 +349,5 @@ static const drive_source fw_source = {
 int drive_run_firmware(const drive_opts *o, const char *scene_name, const cJSON *tree,
                        drive_result *res)
 {
-    fw_t *f = calloc(1, sizeof *f);
-    if (!f) {
-        fprintf(stderr, "cilium drive: out of memory\n");
-        return 1;
-    }
-    int rc = drive_session_run(o, scene_name, tree, &fw_source, f, res);
-    free(f);
-    return rc;
+    return drive_session_run(o, scene_name, tree, &fw_source, sizeof(fw_t), res);
 }

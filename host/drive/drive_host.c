@@ -672,12 +672,5 @@ static const drive_source host_source = {
 
 int drive_run(const drive_opts *o, const char *scene_name, const cJSON *tree, drive_result *res)
 {
-    run_t *r = calloc(1, sizeof *r);
-    if (!r) {
-        fprintf(stderr, "cilium drive: out of memory\n");
-        return 1;
-    }
-    int rc = drive_session_run(o, scene_name, tree, &host_source, r, res);
-    free(r);
-    return rc;
+    return drive_session_run(o, scene_name, tree, &host_source, sizeof(run_t), res);
 }

@@ -253,7 +253,7 @@ static int stage_report(drive_session *s, double run_wall, drive_result *res)
 /* ---- the session ---- */
 
 int drive_session_run(const drive_opts *o, const char *scene_name, const cJSON *tree,
-                      const drive_source *src, void *state, drive_result *res)
+                      const drive_source *src, size_t state_size, drive_result *res)
 {
     drive_session s;
     memset(&s, 0, sizeof s);
@@ -261,7 +261,11 @@ int drive_session_run(const drive_opts *o, const char *scene_name, const cJSON *
     s.scene_name = scene_name;
     s.tree = tree;
     s.src = src;
-    s.state = state;
+    s.state = calloc(1, state_size);
+    if (!s.state) {
+        fprintf(stderr, "cilium drive: out of memory\n");
+        return 1;
+    }
     s.torque_end = -1;
     s.model_torque = -1;
     drive_stdio_guard();
@@ -288,5 +292,6 @@ int drive_session_run(const drive_opts *o, const char *scene_name, const cJSON *
     drive_lockstep_free(&s.ls);
     drive_out_free(&s.out);
     sim_model_free(&s.m);
+    free(s.state);
     return rc;
 }

@@ -81,9 +81,10 @@ struct drive_session {
 /* Record why the run stops (the first reason is kept). fmt has one %s for detail. */
 void drive_session_stop(drive_session *s, const char *by, const char *fmt, const char *detail);
 
-/* Run a session with src (state: its own, handed to every hook as s->state). Returns the exit
- * status (0 completed, 1 stopped or failed, 2 bad input); res may be NULL. */
+/* Run a session with src, whose state (state_size bytes, zeroed) the session allocates and
+ * hands to every hook as s->state. Returns the exit status (0 completed, 1 stopped or failed,
+ * 2 bad input); res may be NULL. */
 int drive_session_run(const drive_opts *o, const char *scene_name, const cJSON *tree,
-                      const drive_source *src, void *state, drive_result *res);
+                      const drive_source *src, size_t state_size, drive_result *res);
 
 #endif

@@ -87,23 +87,33 @@ static int wait_ticking(const char *dir, pid_t pid)
     return 0;
 }
 
-/* The second client: open the mock's pty and read one byte of the control table (-1 no
- * answer). */
-static int client_read8(uint16_t addr)
+/* The second client: a bus on the mock's pty at 1 Mbaud (a generous reply margin: the host
+ * is loaded). NULL when the pty cannot be opened. */
+static bus_host *client_open(bus *b)
 {
+    static uint8_t work[BUS_WORK_SIZE];
     char err[256];
     bus_host *h = bus_host_open(lnk, 1000000, err, sizeof err);
     if (!h) {
         fprintf(stderr, "client: %s\n", err);
-        return -1;
+        return NULL;
     }
-    static uint8_t work[BUS_WORK_SIZE];
-    bus b;
     bus_config c = bus_config_default();
     bus_host_config(h, &c);
     c.baud = 1000000;
     c.margin_us = 20000;
-    bus_init(&b, &h->transport, work, sizeof work, &c);
+    bus_init(b, &h->transport, work, sizeof work, &c);
+    return h;
+}
+
+/* The second client: open the mock's pty and read one byte of the control table (-1 no
+ * answer). */
+static int client_read8(uint16_t addr)
+{
+    bus b;
+    bus_host *h = client_open(&b);
+    if (!h)
+        return -1;
     uint8_t v = 0;
     int rc = -1;
     for (int k = 0; k < 3 && rc < 0; k++)
@@ -123,17 +133,10 @@ typedef struct {
 static look client_look(void)
 {
     look k = { -1, -1, -1, 9999 };
-    char err[256];
-    bus_host *h = bus_host_open(lnk, 1000000, err, sizeof err);
+    bus b;
+    bus_host *h = client_open(&b);
     if (!h)
         return k;
-    static uint8_t work[BUS_WORK_SIZE];
-    bus b;
-    bus_config c = bus_config_default();
-    bus_host_config(h, &c);
-    c.baud = 1000000;
-    c.margin_us = 20000;
-    bus_init(&b, &h->transport, work, sizeof work, &c);
     uint8_t v = 0;
     uint32_t p0 = 0, p1 = 0;
     if (bus_read8(&b, 1, XL430_ADDR_BUS_WATCHDOG, &v) == BUS_OK)
@@ -153,17 +156,10 @@ static look client_look(void)
 
 static void client_torque_off(void)
 {
-    char err[256];
-    bus_host *h = bus_host_open(lnk, 1000000, err, sizeof err);
+    bus b;
+    bus_host *h = client_open(&b);
     if (!h)
         return;
-    static uint8_t work[BUS_WORK_SIZE];
-    bus b;
-    bus_config c = bus_config_default();
-    bus_host_config(h, &c);
-    c.baud = 1000000;
-    c.margin_us = 20000;
-    bus_init(&b, &h->transport, work, sizeof work, &c);
     bus_write8(&b, 1, XL430_ADDR_TORQUE_ENABLE, 0);
     bus_host_close(h);
 }
