@@ -283,7 +283,11 @@ static drive_tick_kind fw_next(drive_session *s, drive_input *in)
             f->done = 1;
             return DRIVE_TICK_END;
         } else if (!strncmp(line, "STOPPED", 7)) {
-            drive_session_stop(s, drive_signal_stop() ? "signal" : "completed", "%s", line);
+            char detail[320];
+            snprintf(detail, sizeof detail, "%s%s%.280s",
+                     drive_signal_stop() ? drive_signal_name(drive_signal_stop()) : "",
+                     drive_signal_stop() ? ": " : "", line);
+            drive_session_stop(s, drive_signal_stop() ? "signal" : "completed", "%s", detail);
             f->torque_end = line_torque(line);
             f->done = 1;
             return DRIVE_TICK_END;

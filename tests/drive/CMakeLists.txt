@@ -23,7 +23,7 @@ endforeach()
 # --via firmware under QEMU (skipped without the image: the firmware preset builds it)
 cilium_add_test(test_drive_firmware SOURCES test_drive_firmware.c LIBS cilium_host PkgConfig::CJSON
                 ARGS ${CILIUM_FIRMWARE_BUILD_DIR}/fw_mps2_an500.elf $<TARGET_FILE:cilium>
-                TIMEOUT 60 LABELS firmware)
+                TIMEOUT 120 LABELS firmware)
 target_include_directories(test_drive_firmware PRIVATE ${DRIVE_INC})
 set_tests_properties(test_drive_firmware PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")

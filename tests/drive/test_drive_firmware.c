@@ -3,7 +3,8 @@
  * and the drive on its host-link socket. The firmware's commanded angles must be the scene's
  * profile (common/profile through sim_drive_eval, an independent evaluation of the same sine)
  * to the telemetry's 1 urad resolution, the run must complete with torque off, and the lockstep
- * must have a prediction for every telemetry line. Skipped (77) when QEMU or the image is
+ * must have a prediction for every telemetry line; a signal mid-run (one, or two) stops it through
+ * the firmware with torque off. Skipped (77) when QEMU or the image is
  * missing. argv: FIRMWARE_ELF CILIUM_EXE. */
 #include "drivetest.h"
 #include "test.h"
@@ -15,6 +16,7 @@
 
 static pid_t spawn(char *const argv[], const char *log)
 {
+    fflush(stdout); /* (the child's freopen would write our buffer out a second time) */
     pid_t p = fork();
     if (p == 0) {
         FILE *f = freopen(log, "w", stdout);
@@ -35,10 +37,44 @@ static void wait_file(const char *path, double secs)
     }
 }
 
-/* One run: QEMU + a mock (with fault, or none) + the drive. Returns the summary (caller
- * deletes) and the CSV dir in *dir. */
-static cJSON *run(const char *elf, const char *cilium, const char *fault, const char **dir,
-                  drive_result *res, int *rc)
+/* A child that waits until the drive in dir has ticked (20 rows), then sends this process
+ * sig (and second 20 ms later, when not 0). */
+static pid_t killer(const char *dir, int sig, int second)
+{
+    pid_t parent = getpid();
+    fflush(stdout);
+    pid_t p = fork();
+    if (p == 0) {
+        char path[600];
+        snprintf(path, sizeof path, "%s/drive.csv", dir);
+        for (int i = 0; i < 3000; i++) {
+            FILE *f = fopen(path, "r");
+            int c, n = 0;
+            while (f && (c = fgetc(f)) != EOF)
+                n += c == '\n';
+            if (f)
+                fclose(f);
+            if (n > 20)
+                break;
+            struct timespec ts = { 0, 10000000 };
+            nanosleep(&ts, NULL);
+        }
+        kill(parent, sig);
+        if (second) {
+            struct timespec ts = { 0, 20000000 };
+            nanosleep(&ts, NULL);
+            kill(parent, second);
+        }
+        _exit(0);
+    }
+    return p;
+}
+
+/* One run: QEMU + a mock (with fault, or none) + the drive (signalled with sig, and second,
+ * once it ticks, when sig is not 0). Returns the summary (caller deletes) and the CSV dir in
+ * *dir. */
+static cJSON *run_sig(const char *elf, const char *cilium, const char *fault, const char **dir,
+                      drive_result *res, int *rc, int sig, int second)
 {
     static int seq;
     char bus[108], link[108], busarg[160], linkarg[160], qlog[160], mlog[160];
@@ -83,10 +119,13 @@ static cJSON *run(const char *elf, const char *cilium, const char *fault, const 
     snprintf(port, sizeof port, "unix:%s", link);
     o.port = port;
     o.via_firmware = 1;
-    o.out_dir = dt_dir(fault ? "fw-fault" : "fw");
+    o.out_dir = dt_dir(sig ? (second ? "fw-sig2" : "fw-sig") : fault ? "fw-fault" : "fw");
     o.progress = 0;
-    o.periods = 1;
+    o.periods = sig ? 10 : 1;
+    pid_t kp = sig ? killer(o.out_dir, sig, second) : -1;
     *rc = drive_run_firmware(&o, RIG, tree, res);
+    if (kp > 0)
+        waitpid(kp, NULL, 0);
     *dir = o.out_dir;
     cJSON_Delete(tree);
     kill(q, SIGTERM);
@@ -96,6 +135,12 @@ static cJSON *run(const char *elf, const char *cilium, const char *fault, const 
     unlink(bus);
     unlink(link);
     return dt_summary(o.out_dir);
+}
+
+static cJSON *run(const char *elf, const char *cilium, const char *fault, const char **dir,
+                  drive_result *res, int *rc)
+{
+    return run_sig(elf, cilium, fault, dir, res, rc, 0, 0);
 }
 
 int main(int argc, char **argv)
@@ -146,6 +191,25 @@ int main(int argc, char **argv)
     CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
     CHECK(dt_num(s, "stats.measured") > 10 && dt_num(s, "stats.measured") < 201);
     printf("via firmware, overload: %s\n", dt_str(s, "stop_detail"));
+    cJSON_Delete(s);
+
+    /* SIGHUP mid-run: the drive asks the firmware to stop; the firmware ramps to the centre and
+     * reports STOPPED with torque off; the summary names the signal */
+    s = run_sig(argv[1], argv[2], NULL, &dir, &res, &rc, SIGHUP, 0);
+    CHECK_EQ(rc, 1);
+    CHECK(!strcmp(dt_str(s, "stopped_by"), "signal"));
+    CHECK(strstr(dt_str(s, "stop_detail"), "SIGHUP") == dt_str(s, "stop_detail"));
+    CHECK(strstr(dt_str(s, "stop_detail"), "torque=off") != NULL);
+    CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
+    CHECK(dt_num(s, "stats.measured") > 20 && dt_num(s, "stats.measured") < 1001);
+    printf("via firmware, SIGHUP: %s\n", dt_str(s, "stop_detail"));
+    cJSON_Delete(s);
+    /* two SIGINTs: the second sends quit, the firmware's torque off at once */
+    s = run_sig(argv[1], argv[2], NULL, &dir, &res, &rc, SIGINT, SIGINT);
+    CHECK_EQ(rc, 1);
+    CHECK(!strcmp(dt_str(s, "stopped_by"), "signal"));
+    CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
+    printf("via firmware, SIGINT twice: %s\n", dt_str(s, "stop_detail"));
     cJSON_Delete(s);
     return test_summary();
 }
