@@ -38,7 +38,8 @@ static void usage(FILE *f)
                "  Ctrl-C, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE (the reader of its output gone), a\n"
                "  lost port or a servo error stop it with torque off read back (or holding the\n"
                "  centre with --hold-centre); a second signal switches torque off at once.\n"
-               "  Exit 0 completed, 1 stopped or failed, 2 bad usage or input.\n");
+               "  Exit 0 completed, 1 stopped or failed, 2 bad usage or input. docs/drive.md\n"
+               "  describes the session, the signals, the watchdog and the outputs.\n");
 }
 
 static int parse_num(const char *opt, const char *s, double lo, double hi, double *v)

@@ -342,6 +342,7 @@ static void fw_close(drive_session *s)
 
 static const drive_source fw_source = {
     .via = " via firmware",
+    .torque_seen = "as the firmware read it back",
     .open = fw_open,
     .bring_up = fw_bring_up,
     .next = fw_next,

@@ -659,6 +659,7 @@ static void host_close(drive_session *s)
 
 static const drive_source host_source = {
     .via = "",
+    .torque_seen = "read back",
     .open = host_open,
     .bring_up = host_bring_up,
     .next = host_next,

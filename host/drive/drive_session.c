@@ -228,11 +228,12 @@ static int stage_report(drive_session *s, double run_wall, drive_result *res)
     }
     int completed = !strcmp(s->stopped_by, "completed");
     if (!completed)
-        fprintf(stderr, "cilium drive: stopped by %s: %s; torque %s\n", s->stopped_by, s->stop_text,
-                s->torque_end == 0 ? "off (read back)"
-                : s->torque_end == 1
-                    ? (o->hold_centre ? "on, holding the centre" : "ON (read back)")
-                    : "unknown (no answer)");
+        fprintf(stderr, "cilium drive: stopped by %s: %s; torque %s (%s)\n", s->stopped_by,
+                s->stop_text,
+                s->torque_end == 0   ? "off"
+                : s->torque_end == 1 ? (o->hold_centre ? "on, holding the centre" : "ON")
+                                     : "unknown",
+                s->torque_end < 0 ? "no answer" : s->src->torque_seen);
     if (res) {
         memset(res, 0, sizeof *res);
         res->stopped_by = s->stopped_by;

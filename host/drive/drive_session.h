@@ -30,7 +30,8 @@ typedef enum {
 } drive_tick_kind;
 
 typedef struct {
-    const char *via; /* "" or " via firmware": in the printed report */
+    const char *via;         /* "" or " via firmware": in the printed report */
+    const char *torque_seen; /* how the end's Torque Enable is known: "read back", ... */
     /* Open the port or link and add the summary's "port" (and early "servo") items. Exit
      * status: 0, 1 a failure, 2 bad input (message printed). */
     int (*open)(drive_session *s);
