@@ -7,6 +7,7 @@
 
 #include "plot.h"
 #include "scene.h"
+#include "scene_schema.h"
 #include "sim.h"
 
 #include <cjson/cJSON.h>
@@ -23,6 +24,7 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: cilium sim SCENE [--set key.path=value]... [--out DIR]\n"
+               "       cilium sim --keys   (every scene key: type, unit, default, range)\n"
                "  run a scene; writes DIR/summary.json (default DIR: out) and the CSV series\n"
                "  the scene's outputs ask for (tip, shape, curvature, pin_force, energy,\n"
                "  plots). Metrics: tip_amplitude, K, K_max, s_max, pin_force_mean,\n"
@@ -97,24 +99,6 @@ static FILE *open_csv(FILE *log, const char *dir, const char *name, const char *
     }
     fprintf(f, "%s\n", header);
     return f;
-}
-
-/* A run of the analysis alone (the symmetric reference of K). */
-static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, char *err,
-                         size_t errlen)
-{
-    sim_data *d = sim_data_new(m);
-    if (!d || sim_analysis_init(an, m)) {
-        snprintf(err, errlen, "out of memory");
-        sim_data_free(d);
-        return -1;
-    }
-    sim_observer o = { sim_analysis_sample, sim_analysis_end_period, an };
-    sim_status st = sim_run(d, &o, info);
-    if (st != SIM_OK)
-        snprintf(err, errlen, "%s", sim_data_error(d));
-    sim_data_free(d);
-    return st == SIM_OK ? 0 : -1;
 }
 
 static void add_stats(cJSON *js, sim_data *d, const sim_run_info *info)
@@ -232,6 +216,19 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
 
     cJSON *met = cJSON_AddObjectToObject(sum, "metrics");
     int rc = st == SIM_OK ? 0 : 1;
+    /* the oscillatory Reynolds number rho L^2 / (mu T), when the scene gives the density
+     * (the Stokes model itself does not use it) */
+    const cJSON *rho = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "density");
+    const cJSON *mu = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "viscosity");
+    if (cJSON_IsNumber(rho) && cJSON_IsNumber(mu)) {
+        double L = 0.0;
+        for (size_t k = 0; k < N; k++)
+            L += m.h[k];
+        cJSON_AddNumberToObject(met, "reynolds_oscillatory",
+                                rho->valuedouble * L * L / (mu->valuedouble * m.drive.period));
+    }
     if (st == SIM_OK && o.an.complete > 0) {
         /* metrics only for what the outputs ask (the analysis observer runs only then) */
         if (outs & SCENE_OUT_TIP)
@@ -241,46 +238,31 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
         if (outs & SCENE_OUT_PIN_FORCE)
             cJSON_AddItemToObject(met, "pump_force", cJSON_CreateDoubleArray(o.an.pump_force, 2));
         if (outs & SCENE_OUT_K) {
-            /* the symmetric reference: E_L = E_R at the same E_R, same everything else */
-            /* tanh laws: E_L = E_R; a limited joint with E > 0 (the exact locking limit):
-             * the same E without the stops */
-            int tanh = m.fil.law.kind != FIL_LAW_UNIFORM;
-            int limited = m.fil.limits != FIL_LIMITS_NONE && m.fil.law.E > 0.0;
-            if (!tanh && !limited) {
-                cJSON_AddItemToArray(warn, cJSON_CreateString("K: needs a tanh law (E_L, E_R) "
-                                                              "or limits with E > 0; not "
-                                                              "computed"));
-            } else {
-                sim_model ms = m;
-                ms.fil.law.kind = FIL_LAW_UNIFORM;
-                ms.fil.law.E = tanh ? m.fil.law.E_R : m.fil.law.E;
-                ms.fil.limits = FIL_LIMITS_NONE;
-                fil_model_prepare(&ms.fil);
-                sim_analysis as;
-                sim_run_info rs;
-                char err[320];
-                if (run_reference(&ms, &as, &rs, err, sizeof err)) {
-                    fprintf(log, "cilium sim: symmetric reference run failed: %s\n", err);
-                    rc = 1;
+            /* the symmetric reference: the analysis stage in sim/ (sim_reference.c) */
+            sim_reference ref;
+            switch (sim_reference_run(&m, &o.an, &ref)) {
+            case SIM_REF_FAILED:
+                fprintf(log, "cilium sim: %s\n", ref.error);
+                rc = 1;
+                break;
+            case SIM_REF_NONE:
+                cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
+                break;
+            case SIM_REF_NO_K:
+            case SIM_REF_OK:
+                if (ref.status == SIM_REF_OK) {
+                    cJSON_AddNumberToObject(met, "K", ref.K);
+                    cJSON_AddNumberToObject(met, "K_max", ref.K_max);
+                    cJSON_AddNumberToObject(met, "s_max", ref.s_max);
                 } else {
-                    double K, Kmax, smax;
-                    if (sim_analysis_K(&m, o.an.kmax, as.kmax, &K, &Kmax, &smax) == 0) {
-                        cJSON_AddNumberToObject(met, "K", K);
-                        cJSON_AddNumberToObject(met, "K_max", Kmax);
-                        cJSON_AddNumberToObject(met, "s_max", smax);
-                    } else {
-                        cJSON_AddItemToArray(
-                            warn, cJSON_CreateString("K: no joint, or a joint that never "
-                                                     "bends in the symmetric run"));
-                    }
-                    cJSON_AddNumberToObject(met, "pin_force_mean_sym", as.pin_force_mean);
-                    cJSON_AddNumberToObject(met, "pin_force_ratio",
-                                            o.an.pin_force_mean / as.pin_force_mean);
-                    cJSON *ref = cJSON_AddObjectToObject(stats, "reference");
-                    cJSON_AddNumberToObject(ref, "wall_s", rs.wall_s);
-                    cJSON_AddNumberToObject(ref, "periods_run", rs.periods_run);
+                    cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
                 }
-                sim_analysis_free(&as);
+                cJSON_AddNumberToObject(met, "pin_force_mean_sym", ref.pin_force_mean_sym);
+                cJSON_AddNumberToObject(met, "pin_force_ratio", ref.pin_force_ratio);
+                cJSON *rs = cJSON_AddObjectToObject(stats, "reference");
+                cJSON_AddNumberToObject(rs, "wall_s", ref.info.wall_s);
+                cJSON_AddNumberToObject(rs, "periods_run", ref.info.periods_run);
+                break;
             }
         }
     }
@@ -343,13 +325,14 @@ int cmd_sim(int argc, char **argv)
     static const struct option opts[] = { { "set", required_argument, NULL, 's' },
                                           { "out", required_argument, NULL, 'o' },
                                           { "help", no_argument, NULL, 'h' },
+                                          { "keys", no_argument, NULL, 'k' },
                                           { NULL, 0, NULL, 0 } };
     const char *sets[MAX_SETS];
     size_t nsets = 0;
     const char *dir = "out";
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "s:o:h", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:o:hk", opts, NULL)) != -1) {
         switch (c) {
         case 's':
             if (nsets == MAX_SETS) {
@@ -364,6 +347,10 @@ int cmd_sim(int argc, char **argv)
         case 'h':
             usage(stdout);
             return 0;
+        case 'k':
+            /* the scene schema as docs/scene-keys.md's table */
+            scene_schema_print(stdout);
+            return fflush(stdout) || ferror(stdout) ? 1 : 0;
         default:
             usage(stderr);
             return 2;

@@ -3,6 +3,7 @@
 #include "sim.h"
 
 #include "profile.h"
+#include "scene_schema.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -20,8 +21,9 @@
 enum { ROOT_FREE_MIN, ROOT_FREE_MAX, ROOT_LOCKED };
 
 struct sim_data {
-    const sim_model *m;
-    size_t N, nj; /* links, joints */
+    const sim_model *m; /* &own: the run's own copy of the model */
+    sim_model own;      /* the caller's model, its arrays copied into this allocation */
+    size_t N, nj;       /* links, joints */
     double t;
     /* base: the drive, or a Hermite segment [h_t0, h_t1] to a measured angle */
     int measured;
@@ -71,17 +73,18 @@ int sim_model_init(sim_model *m, size_t n_links)
     m->fil.c_t = m->c_t;
     m->fil.law.kind = FIL_LAW_UNIFORM;
     m->fil.limits = FIL_LIMITS_NONE;
-    m->drive.amplitude = 1.5707963267948966;
-    m->drive.period = 2.0 * 3.14159265358979323846;
-    m->rtol = 1e-8;
-    m->atol = 1e-10;
+    /* the scene schema's links defaults: one place for them */
+    m->drive.amplitude = scene_schema_default("actuation.amplitude", 0);
+    m->drive.period = scene_schema_default("actuation.period", 0);
+    m->rtol = scene_schema_default("solver.rtol", 0);
+    m->atol = scene_schema_default("solver.atol", 0);
     m->linsol = SIM_LINSOL_AUTO;
-    m->bandwidth = 2;
-    m->max_steps = 100000;
-    m->event_tol = 1e-9;
-    m->periods = 10;
-    m->samples_per_period = 200;
-    m->periodic_tol = 1e-6;
+    m->bandwidth = (int)scene_schema_default("solver.bandwidth", 0);
+    m->max_steps = (long)scene_schema_default("solver.max_steps", 0);
+    m->event_tol = scene_schema_default("filament.limits.tol", 0);
+    m->periods = scene_schema_default("run.periods", 0);
+    m->samples_per_period = (int)scene_schema_default("run.samples_per_period", 0);
+    m->periodic_tol = scene_schema_default("run.periodic_tol", 0);
     return 0;
 }
 
@@ -439,7 +442,7 @@ static void resolve_modes(sim_data *d)
 sim_data *sim_data_new(const sim_model *m)
 {
     size_t N = m->fil.n_links, nj = N ? N - 1 : 0, nr = 2 * nj + 1;
-    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1;
+    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N;
     size_t bytes = sizeof(sim_data) + nd * sizeof(double) + (nj + nr) * sizeof(size_t) +
                    3 * nr * sizeof(int) + 2 * nj + 16;
     /* one allocation: the struct, then doubles, size_t, int, char arrays */
@@ -448,7 +451,19 @@ sim_data *sim_data_new(const sim_model *m)
         return NULL;
     sim_data *d = (sim_data *)(void *)p;
     double *dp = (double *)(void *)(p + sizeof(sim_data));
-    d->m = m;
+    /* the model is copied, arrays and all: a caller may change or free its own afterwards */
+    d->own = *m;
+    double *own_h = dp + nd - 3 * N;
+    memcpy(own_h, m->fil.h, N * sizeof(double));
+    memcpy(own_h + N, m->fil.c_n, N * sizeof(double));
+    memcpy(own_h + 2 * N, m->fil.c_t, N * sizeof(double));
+    d->own.h = own_h;
+    d->own.c_n = own_h + N;
+    d->own.c_t = own_h + 2 * N;
+    d->own.fil.h = d->own.h;
+    d->own.fil.c_n = d->own.c_n;
+    d->own.fil.c_t = d->own.c_t;
+    d->m = &d->own;
     d->N = N;
     d->nj = nj;
     d->alpha = dp;

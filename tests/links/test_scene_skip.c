@@ -35,19 +35,20 @@ static void loader(void)
     bad("[1,2]", NULL, "(top)");
     bad(NULL, "filament.stiffness.E_L=1e-4", "filament.stiffness.E_L: must be >= E_R");
     bad(NULL, "filament.links=0", "filament.links: must be in");
-    bad(NULL, "filament.links=2.5", "filament.links: must be an integer");
+    bad(NULL, "filament.links=2.5", "filament.links: must be a whole number");
     bad(NULL, "filament.length=-1", "filament.length: must be > 0");
     bad(NULL, "filament.stiffness.law=elastic", "filament.stiffness.law: unknown value");
     bad(NULL, "filament.stiffness.E_R=nan", "filament.stiffness.E_R: must be finite");
-    bad(NULL, "filament.stiffnes.E=1", "filament.stiffnes: unknown key");
-    bad(NULL, "filament.grid=100", "filament.grid: only for model \"beam\"");
-    bad(NULL, "filament.link_lengths=[0.1,-0.2]", "filament.link_lengths[1]: must be a length");
+    bad(NULL, "filament.stiffnes.E=1", "filament.stiffnes.E: unknown key");
+    bad(NULL, "filament.grid=100",
+        "filament.grid: not used by this scene: only for the beam model");
+    bad(NULL, "filament.link_lengths=[0.1,-0.2]", "filament.link_lengths[1]: must be > 0");
     bad(NULL, "filament.limits={\"min_deg\":10,\"max_deg\":0}", "filament.limits.max_deg");
-    bad(NULL, "filament.limits.method=magic", "filament.limits.min_deg: missing");
+    bad(NULL, "filament.limits.method=magic", "filament.limits.method: unknown value");
     bad(NULL, "filament.limits={\"min_deg\":0,\"max_deg\":90,\"method\":\"magic\"}",
         "filament.limits.method: unknown value");
-    bad(NULL, "solver.rtol=fast", "solver.rtol: must be a number");
-    bad(NULL, "run.until_periodic=1", "run.until_periodic: must be true or false");
+    bad(NULL, "solver.rtol=fast", "solver.rtol: --set wants a number");
+    bad(NULL, "run.until_periodic=1", "run.until_periodic: --set wants true or false");
     bad(NULL, "outputs=[\"tip\",\"movie\"]", "outputs[1]: unknown output");
     bad(NULL, "units=imperial", "units: unknown value");
     bad(NULL, "noequals", "noequals: --set wants");
@@ -161,10 +162,13 @@ static void skips(void)
     sim_observer of = { sim_analysis_sample, sim_analysis_end_period, &full };
     CHECK(sim_run(d, &of, &ri) == SIM_OK);
     CHECK(ri.periods_run == 12 && !ri.stopped_periodic);
+    /* a run holds its own copy of the model: the second run gets its own data */
+    sim_data_free(d);
     m.until_periodic = 1;
     m.periodic_tol = 1e-7;
+    d = sim_data_new(&m);
     sim_observer oe = { sim_analysis_sample, sim_analysis_end_period, &early };
-    CHECK(sim_run(d, &oe, &ri) == SIM_OK);
+    CHECK(d && sim_run(d, &oe, &ri) == SIM_OK);
     printf("until_periodic: stopped after %d periods (diff %.2e); tip amplitude %.10f vs "
            "%.10f\n",
            ri.periods_run, ri.periodic_diff, early.tip_amplitude, full.tip_amplitude);
@@ -177,9 +181,41 @@ static void skips(void)
     sim_model_free(&m);
 }
 
+/* A run keeps its own copy of the model: changing or freeing the caller's after
+ * sim_data_new changes nothing (the first wave's data pointed at the caller's model). */
+static void own_copy(void)
+{
+    sim_model m;
+    simtest_model(&m, 6, 1.0);
+    m.periods = 1;
+    double ref[2], got[2];
+    sim_data *d = sim_data_new(&m);
+    CHECK(d && sim_reset(d, 0.0, NULL) == SIM_OK);
+    sim_step1(d, 2.0, NULL);
+    CHECK(sim_step2(d, 2.0) == SIM_OK);
+    simtest_tip(d, &ref[0], &ref[1]);
+    sim_data_free(d);
+    d = sim_data_new(&m);
+    /* scribble over the caller's model and free its arrays */
+    m.fil.law.E *= 100.0;
+    m.h[0] *= 3.0;
+    m.c_n[1] = 1e6;
+    m.drive.amplitude = 0.0;
+    sim_model_free(&m);
+    CHECK(d && sim_reset(d, 0.0, NULL) == SIM_OK);
+    sim_step1(d, 2.0, NULL);
+    CHECK(sim_step2(d, 2.0) == SIM_OK);
+    simtest_tip(d, &got[0], &got[1]);
+    printf("own copy: tip (%.17g, %.17g) and after the caller's model changed (%.17g, %.17g)\n",
+           ref[0], ref[1], got[0], got[1]);
+    CHECK(ref[0] == got[0] && ref[1] == got[1]);
+    sim_data_free(d);
+}
+
 int main(void)
 {
     loader();
     skips();
+    own_copy();
     return test_summary();
 }
