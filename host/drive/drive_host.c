@@ -329,14 +329,16 @@ static int safe_stop(run_t *r, int32_t centre, double dt)
     int port_lost = by && !strcmp(by, "port lost");
     if (port_lost)
         return -1;
-    if (o->hold_centre && !(by && !strcmp(by, "servo error")) && !drive_signal_urgent()) {
+    int hold = o->hold_centre && !(by && !strcmp(by, "servo error"));
+    if (hold && !drive_signal_urgent()) {
         move_and_wait(r, centre, dt, 3.0, 1);
         if (!drive_signal_urgent()) {
             bus_write8(&r->bus, o->id, XL430_ADDR_BUS_WATCHDOG, 0); /* keep holding after we go */
             return read_torque(r);
         }
-        r->s->urgent_off = 1;
     }
+    if (hold)
+        r->s->urgent_off = 1; /* a second signal came before or during the hold */
     return torque_off(r);
 }
 
