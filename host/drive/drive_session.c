@@ -226,6 +226,14 @@ static int stage_report(drive_session *s, double run_wall, drive_result *res)
         printf("\n  simulator share of a tick %.2f %%\n", 100.0 * share);
         fflush(stdout);
     }
+    /* the last look: a second signal during the report, after the check above */
+    if (s->torque_end == 1 && drive_signal_urgent() && s->src->late_torque_off) {
+        s->torque_end = s->src->late_torque_off(s);
+        s->urgent_off = 1;
+        cJSON_ReplaceItemInObject(s->servo, "torque_enable_end", cJSON_CreateNumber(s->torque_end));
+        cJSON_AddBoolToObject(s->servo, "torque_off_at_second_signal", 1);
+        wrote = write_summary(s);
+    }
     int completed = !strcmp(s->stopped_by, "completed");
     if (!completed)
         fprintf(stderr, "cilium drive: stopped by %s: %s; torque %s (%s)\n", s->stopped_by,

@@ -9,7 +9,8 @@
  *     that the check above can fail; then only the servo's bus watchdog acts: with
  *     --watchdog-ms 1000 it has not tripped 300 ms after the kill and has 1.3 s later (register
  *     98 reads -1, the shaft is still, goals are refused), with --watchdog-ms 0 never;
- *   - --hold-centre and one SIGINT: the servo is left holding (torque on); two SIGINTs: torque off;
+ *   - --hold-centre and one SIGINT: the servo is left holding (torque on); SIGINT and SIGTERM at
+ * once: torque off;
  *   - `cilium drive --port mock ... 2>&1 | head -c 10` (the reader of stderr goes away): the run
  *     ends with a safe stop instead of dying of SIGPIPE with torque on;
  *   - stdout and stderr closed from the start: the run completes and writes its summary.
@@ -164,7 +165,9 @@ static void client_torque_off(void)
     bus_host_close(h);
 }
 
-/* One drive stopped by sig (and, with second, a second signal 20 ms later). Returns the
+/* One drive stopped by sig (and, with second, a second signal right after it: another signal,
+ * since a second one of the same kind sent at once merges with the first while it is pending,
+ * and one sent later could find a loaded host's drive already gone). Returns the
  * process's wait status; the summary is checked by the caller. */
 static int run_signalled(const char *dir, const char *extra, int sig, int second)
 {
@@ -178,10 +181,8 @@ static int run_signalled(const char *dir, const char *extra, int sig, int second
     }
     CHECK(ticking);
     kill(pid, sig);
-    if (second) {
-        sleep_ms(20);
+    if (second)
         kill(pid, second);
-    }
     int st = 0;
     waitpid(pid, &st, 0);
     return st;
@@ -284,7 +285,7 @@ int main(int argc, char **argv)
     CHECK_EQ(client_read8(XL430_ADDR_TORQUE_ENABLE), 1);
     client_torque_off();
     const char *dh2 = dt_dir("hold2");
-    st = run_signalled(dh2, "--hold-centre", SIGINT, SIGINT);
+    st = run_signalled(dh2, "--hold-centre", SIGINT, SIGTERM);
     CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1);
     s = dt_summary(dh2);
     CHECK(!strcmp(dt_str(s, "stopped_by"), "signal"));
@@ -293,7 +294,7 @@ int main(int argc, char **argv)
         cJSON_GetObjectItem(cJSON_GetObjectItem(s, "servo"), "torque_off_at_second_signal")));
     cJSON_Delete(s);
     CHECK_EQ(client_read8(XL430_ADDR_TORQUE_ENABLE), 0);
-    printf("--hold-centre: one SIGINT holds, a second one switches torque off\n");
+    printf("--hold-centre: one SIGINT holds, a second signal switches torque off\n");
 
     kill(mk, SIGTERM);
     waitpid(mk, NULL, 0);
@@ -310,6 +311,7 @@ int main(int argc, char **argv)
     CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1);
     s = dt_summary(dp);
     CHECK(s != NULL);
+    printf("| head -c 10: stopped by %s: %s\n", dt_str(s, "stopped_by"), dt_str(s, "stop_detail"));
     CHECK(!strcmp(dt_str(s, "stopped_by"), "signal"));
     CHECK(!strcmp(dt_str(s, "stop_detail"), "SIGPIPE"));
     CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
