@@ -276,7 +276,7 @@ static drive_tick_kind fw_next(drive_session *s, drive_input *in)
             }
         } else if (f->quit_sent && !strncmp(line, "OK quit", 7)) {
             char detail[320];
-            snprintf(detail, sizeof detail, "%s twice: %.200s",
+            snprintf(detail, sizeof detail, "%s, then a second signal: %.200s",
                      drive_signal_name(drive_signal_stop()), line);
             drive_session_stop(s, "signal", "%s", detail);
             f->torque_end = strstr(line, "torque=off") ? 0 : -1;

@@ -204,12 +204,13 @@ int main(int argc, char **argv)
     CHECK(dt_num(s, "stats.measured") > 20 && dt_num(s, "stats.measured") < 1001);
     printf("via firmware, SIGHUP: %s\n", dt_str(s, "stop_detail"));
     cJSON_Delete(s);
-    /* two SIGINTs: the second sends quit, the firmware's torque off at once */
-    s = run_sig(argv[1], argv[2], NULL, &dir, &res, &rc, SIGINT, SIGINT);
+    /* SIGINT, then SIGTERM (a second SIGINT could merge with the first while it is pending):
+     * the second sends quit, the firmware's torque off at once */
+    s = run_sig(argv[1], argv[2], NULL, &dir, &res, &rc, SIGINT, SIGTERM);
     CHECK_EQ(rc, 1);
     CHECK(!strcmp(dt_str(s, "stopped_by"), "signal"));
     CHECK_EQ(dt_num(s, "servo.torque_enable_end"), 0);
-    printf("via firmware, SIGINT twice: %s\n", dt_str(s, "stop_detail"));
+    printf("via firmware, SIGINT and SIGTERM: %s\n", dt_str(s, "stop_detail"));
     cJSON_Delete(s);
     return test_summary();
 }
