@@ -79,9 +79,14 @@ int bus_host_fd_read(int fd, uint8_t *buf, size_t cap, size_t *got, uint64_t dea
 
 int bus_host_fd_write(int fd, const uint8_t *data, size_t n)
 {
+    return bus_host_fd_write_all(fd, data, n, 0);
+}
+
+int bus_host_fd_write_all(int fd, const uint8_t *data, size_t n, int is_socket)
+{
     uint64_t give_up = bus_host_now_us() + 1000000u; /* a stuck line: fail after 1 s */
     while (n > 0) {
-        ssize_t w = write(fd, data, n);
+        ssize_t w = is_socket ? send(fd, data, n, MSG_NOSIGNAL) : write(fd, data, n);
         if (w > 0) {
             data += w;
             n -= (size_t)w;

@@ -96,6 +96,8 @@ int bus_host_fd_read(int fd, uint8_t *buf, size_t cap, size_t *got, uint64_t dea
 
 /* Write all n bytes to fd (waiting with poll while it is full; -ETIMEDOUT after 1 s stuck). */
 int bus_host_fd_write(int fd, const uint8_t *data, size_t n);
+/* The same; is_socket sends with MSG_NOSIGNAL (a closed peer gives -EPIPE, never SIGPIPE). */
+int bus_host_fd_write_all(int fd, const uint8_t *data, size_t n, int is_socket);
 
 /* Drop whatever input is queued on fd without waiting: 0 when nothing is left, -EPIPE at end of
  * input, else -errno. is_socket drains with recv(MSG_DONTWAIT), so it never blocks whatever the

@@ -18,22 +18,8 @@ static int u_write(void *ctx, const uint8_t *data, size_t n)
     bus_host *h = ctx;
     if (h->fd < 0)
         return -ENOTCONN;
-    uint64_t give_up = bus_host_now_us() + 1000000u;
-    while (n > 0) {
-        ssize_t w = send(h->fd, data, n, MSG_NOSIGNAL);
-        if (w > 0) {
-            data += w;
-            n -= (size_t)w;
-            continue;
-        }
-        if (w < 0 && errno != EAGAIN && errno != EINTR)
-            return -errno;
-        if (bus_host_now_us() > give_up)
-            return -ETIMEDOUT;
-        struct pollfd p = { .fd = h->fd, .events = POLLOUT };
-        poll(&p, 1, 10);
-    }
-    return 0;
+    /* send() with MSG_NOSIGNAL: a peer that closed is -EPIPE, not SIGPIPE */
+    return bus_host_fd_write_all(h->fd, data, n, 1);
 }
 
 static int u_read(void *ctx, uint8_t *buf, size_t cap, size_t *got, uint64_t deadline_us)
