@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@ static void usage(FILE *f)
     fprintf(f, "usage: cilium drive --port PORT SCENE [--id N] [--baud B] [--rate HZ] [--out DIR]\n"
                "                    [--set key.path=value]... [--periods P] [--hold-centre]\n"
                "                    [--servo-profile velocity|step] [--error-budget N]\n"
+               "                    [--watchdog-ms MS]\n"
                "                    [--fault NAME[=ARG]]... [--ideal] [--no-load] [--quiet]\n"
                "                    [--via firmware]\n"
                "  drive an XL430-W250 with the scene's basal profile at HZ ticks/s (100), the\n"
@@ -28,11 +30,16 @@ static void usage(FILE *f)
                "        actuator torque, real time; mock:virtual: the same on a virtual clock\n"
                "        (deterministic, instant). --fault, --ideal, --no-load apply to these.\n"
                "  Defaults: --id 1, --baud 1000000, periods from the scene's run.periods.\n"
+               "  --watchdog-ms MS: the servo's bus watchdog (register 98, 20 ms units; 0 off;\n"
+               "  default 500): if the host dies without a safe stop (SIGKILL, power loss) the\n"
+               "  servo stops MS after its last instruction and holds (torque stays on).\n"
                "  --via firmware: PORT is the firmware's host link (unix:PATH under QEMU); the\n"
                "  board streams the profile and its telemetry feeds the simulators.\n"
-               "  Ctrl-C, SIGTERM, a lost port or a servo error stop it with torque off (or\n"
-               "  holding the centre with --hold-centre). Exit 0 completed, 1 stopped or failed,\n"
-               "  2 bad usage or input.\n");
+               "  Ctrl-C, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE (the reader of its output gone), a\n"
+               "  lost port or a servo error stop it with torque off read back (or holding the\n"
+               "  centre with --hold-centre); a second signal switches torque off at once.\n"
+               "  Exit 0 completed, 1 stopped or failed, 2 bad usage or input. docs/drive.md\n"
+               "  describes the session, the signals, the watchdog and the outputs.\n");
 }
 
 static int parse_num(const char *opt, const char *s, double lo, double hi, double *v)
@@ -59,7 +66,8 @@ int cmd_drive(int argc, char **argv)
         O_VIA,
         O_PERIODS,
         O_PROFILE,
-        O_BUDGET
+        O_BUDGET,
+        O_WATCHDOG
     };
     static const struct option opts[] = {
         { "port", required_argument, NULL, 'p' },
@@ -77,6 +85,7 @@ int cmd_drive(int argc, char **argv)
         { "periods", required_argument, NULL, O_PERIODS },
         { "servo-profile", required_argument, NULL, O_PROFILE },
         { "error-budget", required_argument, NULL, O_BUDGET },
+        { "watchdog-ms", required_argument, NULL, O_WATCHDOG },
         { "help", no_argument, NULL, 'h' },
         { NULL, 0, NULL, 0 },
     };
@@ -84,6 +93,7 @@ int cmd_drive(int argc, char **argv)
     drive_opts_default(&o);
     const char *sets[MAX_SETS];
     size_t nsets = 0;
+    int watchdog_given = 0;
     double v;
     int c;
     optind = 1;
@@ -161,6 +171,19 @@ int cmd_drive(int argc, char **argv)
                 return 2;
             o.error_budget = (int)v;
             break;
+        case O_WATCHDOG:
+            if (parse_num("--watchdog-ms", optarg, 0, 2540, &v))
+                return 2;
+            if (v != floor(v / 20.0) * 20.0) {
+                fprintf(stderr,
+                        "cilium drive: --watchdog-ms %s: the servo counts in 20 ms: want 0 (off) "
+                        "or a multiple of 20 up to 2540\n",
+                        optarg);
+                return 2;
+            }
+            o.watchdog_ms = (unsigned)v;
+            watchdog_given = 1;
+            break;
         case 'h':
             usage(stdout);
             return 0;
@@ -182,6 +205,11 @@ int cmd_drive(int argc, char **argv)
     if (o.via_firmware && is_mock) {
         fprintf(stderr, "cilium drive: --via firmware: --port is the firmware's host link "
                         "(unix:PATH or a serial port), not a mock\n");
+        return 2;
+    }
+    if (o.via_firmware && watchdog_given) {
+        fprintf(stderr, "cilium drive: --via firmware: --watchdog-ms: the firmware is the bus "
+                        "master; the host cannot set the servo's registers\n");
         return 2;
     }
     if (!is_mock && (any_fault || o.ideal || o.no_load)) {
