@@ -391,3 +391,128 @@ void fil_newton_solve(const fil_model *m, double theta0, const double *alpha,
     fil_newton_setup(m, theta0, alpha, work);
     fil_newton_apply(m, mode, gamma, b, x, work);
 }
+
+/* ---- the analytic Jacobian ---- */
+
+size_t fil_jacobian_work_size(size_t n_links)
+{
+    return fil_work_size(n_links) + n_links * (FIL_WRENCH_DOUBLES + 1);
+}
+
+/* d fil_joint_moment / d alpha: the law's slope (unclamped) plus the penalty beyond a stop. */
+static double moment_slope(const fil_model *m, size_t i, double alpha)
+{
+    double l = fil_joint_length(m, i);
+    double d = (m->linear ? m->E_lin : fil_law_stiffness(&m->law, alpha / l)) / l;
+    if (m->limits == FIL_LIMITS_PENALTY && (alpha > m->alpha_max || alpha < m->alpha_min))
+        d += m->k_pen;
+    return d;
+}
+
+/* Tangent of S^k turned rigidly about x_k (all its links by the same angle): dZ = Om Z - Z Om,
+ * dw = Om w with Om the generator of rotations in the plane (moments about x_k unchanged). */
+static void rotation_tangent(const fil_wrench *z, fil_wrench *dz)
+{
+    dz->a11 = -2.0 * z->a12;
+    dz->a12 = z->a11 - z->a22;
+    dz->a22 = 2.0 * z->a12;
+    dz->b1 = -z->b2;
+    dz->b2 = z->b1;
+    dz->c = 0.0;
+    dz->w1 = -z->w2;
+    dz->w2 = z->w1;
+    dz->w3 = 0.0;
+}
+
+/* Tangent of fil_solve's step from S^{kk+1} (e, its tangent de) to S^kk, for a link kk that does
+ * not turn with the seed: the elimination of a free joint kk (its moment's tangent dmj), then
+ * the carry to x_kk by r = h n_kk (link kk's own resistance is constant). */
+static void step_tangent(const fil_model *m, size_t kk, double c, double s, const fil_wrench *e,
+                         const fil_wrench *de, int free_joint, double mjk, double dmj,
+                         fil_wrench *dz)
+{
+    fil_wrench d = *de;
+    if (free_joint) {
+        double ic = 1.0 / e->c, dic = -de->c * ic * ic;
+        double r = (e->w3 - mjk) * ic, dr = (de->w3 - dmj) * ic + (e->w3 - mjk) * dic;
+        d.a11 = de->a11 - 2.0 * e->b1 * de->b1 * ic - e->b1 * e->b1 * dic;
+        d.a12 = de->a12 - (de->b1 * e->b2 + e->b1 * de->b2) * ic - e->b1 * e->b2 * dic;
+        d.a22 = de->a22 - 2.0 * e->b2 * de->b2 * ic - e->b2 * e->b2 * dic;
+        d.w1 = de->w1 - de->b1 * r - e->b1 * dr;
+        d.w2 = de->w2 - de->b2 * r - e->b2 * dr;
+        d.w3 = dmj;
+        d.b1 = d.b2 = d.c = 0.0;
+    }
+    double h = m->h[kk], r1 = -h * s, r2 = h * c;
+    double dAr1 = d.a11 * r1 + d.a12 * r2, dAr2 = d.a12 * r1 + d.a22 * r2;
+    dz->a11 = d.a11;
+    dz->a12 = d.a12;
+    dz->a22 = d.a22;
+    dz->b1 = dAr1 + d.b1;
+    dz->b2 = dAr2 + d.b2;
+    dz->c = r1 * dAr1 + r2 * dAr2 + 2.0 * (d.b1 * r1 + d.b2 * r2) + d.c;
+    dz->w1 = d.w1;
+    dz->w2 = d.w2;
+    dz->w3 = d.w3 + r1 * d.w1 + r2 * d.w2;
+}
+
+void fil_jacobian(const fil_model *m, double theta0, double dtheta0, const double *alpha,
+                  const unsigned char *mode, double *work, fil_out *out, double *jac, size_t ld)
+{
+    size_t N = m->n_links, nj = N - 1;
+    const double *cs = work;
+    const double *zw = work + 2 * N;
+    const double *mj = work + 2 * N + FIL_WRENCH_DOUBLES * N;
+    double *dzw = work + fil_work_size(N); /* [N] tangents of S^k, k <= p */
+    double *slope = dzw + FIL_WRENCH_DOUBLES * N;
+    int events = m->limits == FIL_LIMITS_EVENTS && mode != NULL;
+    fil_solve(m, theta0, dtheta0, alpha, mode, work, out);
+    for (size_t k = 0; k < nj; k++)
+        slope[k] = moment_slope(m, k, alpha[k]);
+    for (size_t p = 0; p < nj; p++) {
+        double *col = jac + ld * p;
+        for (size_t i = 0; i < nj; i++)
+            col[i] = 0.0;
+        if (events && mode[p] != FIL_FREE)
+            continue;
+        /* Tip to base: S^{p+1} turns rigidly; from S^p down the links stay put. */
+        fil_wrench e, de, dz;
+        load(zw, p + 1, &e);
+        rotation_tangent(&e, &de);
+        for (size_t kk = p + 1; kk-- > 0;) {
+            if (kk < p) {
+                load(zw, kk + 1, &e);
+                load(dzw, kk + 1, &de);
+            }
+            int fj = !(events && mode[kk] != FIL_FREE);
+            step_tangent(m, kk, cs[2 * kk], cs[2 * kk + 1], &e, &de, fj, mj[kk],
+                         kk == p ? slope[p] : 0.0, &dz);
+            store(dzw, kk, &dz);
+        }
+        /* Base to tip: the twist and its tangent (links beyond p turn with the seed). */
+        double q[3] = { 0.0, 0.0, dtheta0 }, dq[3] = { 0.0, 0.0, 0.0 };
+        for (size_t k = 0; k < nj; k++) {
+            double c = cs[2 * k], s = cs[2 * k + 1], h = m->h[k], turn = k > p ? 1.0 : 0.0;
+            dq[0] -= h * (s * dq[2] + turn * c * q[2]);
+            dq[1] += h * (c * dq[2] - turn * s * q[2]);
+            q[0] -= h * s * q[2];
+            q[1] += h * c * q[2];
+            load(zw, k + 1, &e);
+            if (k + 1 > p)
+                rotation_tangent(&e, &de);
+            else
+                load(dzw, k + 1, &de);
+            double da = 0.0, dda = 0.0;
+            if (!(events && mode[k] != FIL_FREE)) {
+                double sres = e.w3 - (e.b1 * q[0] + e.b2 * q[1] + e.c * q[2]);
+                double dsres = de.w3 - (de.b1 * q[0] + e.b1 * dq[0] + de.b2 * q[1] + e.b2 * dq[1] +
+                                        de.c * q[2] + e.c * dq[2]);
+                da = (sres - mj[k]) / e.c;
+                dda = (dsres - (k == p ? slope[p] : 0.0) - da * de.c) / e.c;
+            }
+            col[k] = dda;
+            q[2] += da;
+            dq[2] += dda;
+        }
+    }
+}

@@ -103,6 +103,20 @@ void fil_newton_setup(const fil_model *m, double theta0, const double *alpha, do
 void fil_newton_apply(const fil_model *m, const unsigned char *mode, double gamma, const double *b,
                       double *x, double *work);
 
+/* Doubles of workspace fil_jacobian needs (more than fil_work_size). */
+size_t fil_jacobian_work_size(size_t n_links);
+
+/* The exact Jacobian of the joint rates: jac[i + ld p] = d dalpha_i / d alpha_p for the joint
+ * angles alpha [N-1] at fixed (theta0, dtheta0) and modes, ld >= N-1, column-major. It is the
+ * recursion of fil_solve differentiated (forward mode, one column per free joint p): turning
+ * joint p rotates S^{p+1} rigidly (dZ = [Omega, Z], closed form) and changes m_p by its slope
+ * dm/dalpha (the law's incremental stiffness, negative values kept, plus the penalty beyond a
+ * stop); the change is carried tip to base over S^p..S^0 and base to tip into every rate,
+ * O(N) per column, O(N^2) in all. Rows and columns of locked joints (events) are 0. Also fills
+ * out as fil_solve does (out->dalpha required). work: fil_jacobian_work_size(N) doubles. */
+void fil_jacobian(const fil_model *m, double theta0, double dtheta0, const double *alpha,
+                  const unsigned char *mode, double *work, fil_out *out, double *jac, size_t ld);
+
 /* Joint positions x_0..x_N (x[k], y[k], shape [N+1]) with x_0 = origin (0, 0). */
 void fil_positions(const fil_model *m, double theta0, const double *alpha, double *x, double *y);
 

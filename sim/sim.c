@@ -41,6 +41,7 @@ struct sim_data {
     int ls_ready;    /* the elastic solver is set up for time ls_t */
     double ls_t;
     double *dalpha, *lambda, *moment; /* [nj] */
+    double *jac, *jwork;              /* analytic Jacobian [nj x nj] and its workspace, or NULL */
     /* roots */
     int n_roots;
     int *rootsfound, *rootdir; /* [2 nj] */
@@ -187,6 +188,44 @@ static int groot(sunrealtype t, N_Vector y, sunrealtype *g, void *ud)
         default:
             g[r] = d->mode[j] == FIL_LOCK_MIN ? -d->lambda[j] : d->lambda[j];
             break;
+        }
+    }
+    return 0;
+}
+
+/* The analytic Jacobian for the dense and band solvers: every joint's (fil_jacobian), the free
+ * joints' block copied into CVODE's matrix (the band solver keeps its band of it). */
+static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                  N_Vector t2, N_Vector t3)
+{
+    sim_data *d = ud;
+    (void)fy;
+    (void)t1;
+    (void)t2;
+    (void)t3;
+    double *a = scatter(d, y), th, dth;
+    size_t nj = d->nj, nf = d->n_free;
+    if (nf == 0) {
+        SUNMatZero(J);
+        return 0;
+    }
+    base_at(d, t, &th, &dth);
+    fil_out out = { d->dalpha, NULL, NULL, { 0, 0 }, 0, 0, 0, 0 };
+    fil_jacobian(&d->m->fil, th, dth, a, events_on(d) ? d->mode : NULL, d->jwork, &out, d->jac, nj);
+    if (SUNMatGetID(J) == SUNMATRIX_DENSE) {
+        for (size_t c = 0; c < nf; c++) {
+            const double *col = d->jac + nj * d->free_idx[c];
+            double *dst = SM_COLUMN_D(J, (sunindextype)c);
+            for (size_t r = 0; r < nf; r++)
+                dst[r] = col[d->free_idx[r]];
+        }
+    } else {
+        sunindextype mu = SM_UBAND_B(J), ml = SM_LBAND_B(J), n = (sunindextype)nf;
+        for (sunindextype c = 0; c < n; c++) {
+            const double *col = d->jac + nj * d->free_idx[c];
+            sunindextype r0 = c - mu < 0 ? 0 : c - mu, r1 = c + ml >= n ? n - 1 : c + ml;
+            for (sunindextype r = r0; r <= r1; r++)
+                SM_ELEMENT_B(J, r, c) = col[d->free_idx[r]];
         }
     }
     return 0;
@@ -375,6 +414,16 @@ static sim_status cv_setup(sim_data *d)
         if (!d->LS)
             return SIM_ERR_NOMEM;
         flag |= CVodeSetLinearSolver(d->cv, d->LS, d->A);
+        if (d->A && !m->jacobian_dq) {
+            if (!d->jac) {
+                size_t nj = d->nj ? d->nj : 1;
+                d->jac = malloc((nj * nj + fil_jacobian_work_size(d->N)) * sizeof(double));
+                if (!d->jac)
+                    return SIM_ERR_NOMEM;
+                d->jwork = d->jac + nj * nj;
+            }
+            flag |= CVodeSetJacFn(d->cv, jac_fn);
+        }
         flag |= CVodeSetMaxNumSteps(d->cv, m->max_steps);
         if (m->hmax > 0.0)
             flag |= CVodeSetMaxStep(d->cv, m->hmax);
@@ -498,6 +547,7 @@ void sim_data_free(sim_data *d)
         return;
     cv_destroy(d);
     SUNContext_Free(&d->ctx);
+    free(d->jac);
     free(d);
 }
 

@@ -3,6 +3,9 @@
  * fil_ model, with joint stops as events (root finding, mode switch, re-initialisation on the
  * reduced state) or as a penalty, and a prescribed or measured base angle.
  *
+ * The dense and band solvers get the exact Jacobian of the free-joint rates (fil_jacobian) unless
+ * jacobian_dq asks for CVODE's difference quotients.
+ *
  * sim_model: everything a scene says (geometry, law, limits, drag, drive, solver and run
  * options); built by scene_build (or by hand: sim_model_init then fill), then constant.
  * sim_data: everything that changes (state, joint modes, workspace, CVODE memory, counters);
@@ -64,6 +67,8 @@ typedef struct {
     long max_steps;   /* CVODE mxstep per output interval */
     double hmax;      /* maximum step (0: none) */
     double event_tol; /* rad: a free joint may pass a stop by this much before the event */
+    int jacobian_dq;  /* dense, band: 1 CVODE's difference quotients, 0 (default) the analytic
+                       * Jacobian (fil_jacobian, the recursion differentiated, O(N^2)) */
     /* run */
     double periods;         /* periods to run (> 0) */
     int samples_per_period; /* output times per period (>= 1) */
