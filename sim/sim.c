@@ -4,6 +4,7 @@
 
 #include "profile.h"
 #include "scene_schema.h"
+#include "sim_kernels.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -386,6 +387,8 @@ static sim_status cv_setup(sim_data *d)
         d->y = N_VNew_Serial(n, d->ctx);
         if (!d->y)
             return SIM_ERR_NOMEM;
+        if (!m->sundials_kernels)
+            sim_kernels_nvector(d->y); /* CVODE's vectors are clones of y */
         for (size_t k = 0; k < d->n_free; k++)
             NV_Ith_S(d->y, k) = d->alpha[d->free_idx[k]];
         if (d->n_free == 0)
@@ -406,11 +409,19 @@ static sim_status cv_setup(sim_data *d)
         } else if (ls == SIM_LINSOL_BAND && m->bandwidth < n - 1) {
             sunindextype bw = m->bandwidth;
             d->A = SUNBandMatrix(n, bw, bw, d->ctx);
-            d->LS = d->A ? SUNLinSol_Band(d->y, d->A, d->ctx) : NULL;
+            if (d->A && !m->sundials_kernels)
+                d->LS = sim_kernels_band_solver(d->ctx);
+            else
+                d->LS = d->A ? SUNLinSol_Band(d->y, d->A, d->ctx) : NULL;
         } else {
             d->A = SUNDenseMatrix(n, n, d->ctx);
-            d->LS = d->A ? SUNLinSol_Dense(d->y, d->A, d->ctx) : NULL;
+            if (d->A && !m->sundials_kernels)
+                d->LS = sim_kernels_dense_solver(d->ctx);
+            else
+                d->LS = d->A ? SUNLinSol_Dense(d->y, d->A, d->ctx) : NULL;
         }
+        if (d->A && !m->sundials_kernels)
+            sim_kernels_matrix(d->A); /* lsetup's copies and I - gamma J */
         if (!d->LS)
             return SIM_ERR_NOMEM;
         flag |= CVodeSetLinearSolver(d->cv, d->LS, d->A);
@@ -424,6 +435,9 @@ static sim_status cv_setup(sim_data *d)
             }
             flag |= CVodeSetJacFn(d->cv, jac_fn);
         }
+        if (d->A)
+            flag |=
+                CVodeSetJacEvalFrequency(d->cv, m->jac_every > 0 ? m->jac_every : SIM_JAC_EVERY);
         flag |= CVodeSetMaxNumSteps(d->cv, m->max_steps);
         if (m->hmax > 0.0)
             flag |= CVodeSetMaxStep(d->cv, m->hmax);

@@ -35,6 +35,9 @@ typedef enum {
 } sim_status;
 
 #define SIM_LINSOL_AUTO_N 32
+/* Steps between Jacobian updates by default (CVODE's own is 51; an exact Jacobian is cheap
+ * enough that a fresher one saves more Newton iterations and steps than it costs). */
+#define SIM_JAC_EVERY 20
 
 typedef enum {
     SIM_LINSOL_DENSE = 0,
@@ -63,12 +66,16 @@ typedef struct {
     /* solver */
     double rtol, atol;
     sim_linsol linsol;
-    int bandwidth;    /* band solver half-bandwidth (mu = ml) */
-    long max_steps;   /* CVODE mxstep per output interval */
-    double hmax;      /* maximum step (0: none) */
-    double event_tol; /* rad: a free joint may pass a stop by this much before the event */
-    int jacobian_dq;  /* dense, band: 1 CVODE's difference quotients, 0 (default) the analytic
-                       * Jacobian (fil_jacobian, the recursion differentiated, O(N^2)) */
+    int bandwidth;        /* band solver half-bandwidth (mu = ml) */
+    long max_steps;       /* CVODE mxstep per output interval */
+    double hmax;          /* maximum step (0: none) */
+    double event_tol;     /* rad: a free joint may pass a stop by this much before the event */
+    int jacobian_dq;      /* dense, band: 1 CVODE's difference quotients, 0 (default) the analytic
+                           * Jacobian (fil_jacobian, the recursion differentiated, O(N^2)) */
+    int sundials_kernels; /* 1: SUNDIALS' own vector operations and dense/band LU; 0 (default)
+                           * the compiled ones of sim_kernels.h (LAPACK) */
+    int jac_every;        /* dense, band: the most steps between Jacobian updates (CVODE's msbj;
+                           * 0: SIM_JAC_EVERY) */
     /* run */
     double periods;         /* periods to run (> 0) */
     int samples_per_period; /* output times per period (>= 1) */

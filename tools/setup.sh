@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libsundials-dev libserialport-dev libcjson-dev
+  liblapacke-dev libopenblas-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core
   clang libclang-rt-14-dev clang-format
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
