@@ -2,6 +2,7 @@
  * observers of a run (see beam.h). */
 #include "beam.h"
 #include "cv_call.h"
+#include "sim_kernels.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -509,7 +510,11 @@ static int integrate(const beam_model *m, beam_data *d, const double *y0, double
         return fail(err, errlen, "beam: SUNContext_Create failed");
     y = N_VNew_Serial(n, ctx);
     A = y ? SUNBandMatrix(n, m->mu, m->ml, ctx) : NULL;
-    LS = A ? SUNLinSol_Band(y, A, ctx) : NULL;
+    if (A) { /* compiled vector kernels and LAPACK's band LU (sim_kernels.h) */
+        sim_kernels_nvector(y);
+        sim_kernels_matrix(A);
+    }
+    LS = A ? sim_kernels_band_solver(ctx) : NULL;
     mem = LS ? CVodeCreate(CV_BDF, ctx) : NULL;
     if (!mem) {
         fail(err, errlen, "beam: out of memory creating the CVODE solver (n = %d)", n);
