@@ -186,6 +186,7 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
         sim_model_free(&m);
         return 1;
     }
+    o.an.no_force = !(outs & (SCENE_OUT_PIN_FORCE | SCENE_OUT_K)); /* the tip alone: no solve */
     o.y = o.x + N + 1;
     o.dalpha = o.y + N + 1;
     o.mom = o.dalpha + N;

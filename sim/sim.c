@@ -52,10 +52,18 @@ struct sim_data {
     SUNContext ctx;
     void *cv;
     N_Vector y;
+    N_Vector ydky; /* dense output at a sample time (sim_step2_samples) */
     SUNMatrix A;
     SUNLinearSolver LS;
     sunindextype cv_n;
     sim_stats acc;
+    unsigned long gen; /* bumped whenever the state in view (t, alpha, modes) changes */
+    unsigned long now_gen;
+    int now_valid; /* sim_solve_now's cache (now_out, now_buf) is for generation now_gen */
+    fil_out now_out;
+    double *now_buf;  /* [3 nj] rates, moments, constraint moments of the cache */
+    int root_pending; /* sim_step2_samples: an event at root_t not handled yet (state in y) */
+    double root_t;
     double zeno_t;
     long zeno_count;
     char err[320];
@@ -344,6 +352,9 @@ static void cv_destroy(sim_data *d)
         SUNMatDestroy(d->A);
     if (d->y)
         N_VDestroy(d->y);
+    if (d->ydky)
+        N_VDestroy(d->ydky);
+    d->ydky = NULL;
     d->cv = NULL;
     d->LS = NULL;
     d->A = NULL;
@@ -562,6 +573,7 @@ void sim_data_free(sim_data *d)
     cv_destroy(d);
     SUNContext_Free(&d->ctx);
     free(d->jac);
+    free(d->now_buf);
     free(d);
 }
 
@@ -573,6 +585,8 @@ sim_status sim_reset(sim_data *d, double t0, const double *alpha)
     d->err[0] = 0;
     d->t = t0;
     d->measured = 0;
+    d->root_pending = 0;
+    d->gen++;
     d->zeno_t = t0;
     d->zeno_count = 0;
     for (size_t j = 0; j < d->nj; j++) {
@@ -594,6 +608,7 @@ sim_status sim_reset(sim_data *d, double t0, const double *alpha)
 
 void sim_step1(sim_data *d, double t_next, const double *meas)
 {
+    d->gen++; /* the base in view may change */
     if (!meas) {
         d->measured = 0;
         return;
@@ -613,6 +628,7 @@ void sim_step1(sim_data *d, double t_next, const double *meas)
 /* Copy the integrator's state back into the joint angles. */
 static void gather(sim_data *d)
 {
+    d->gen++;
     for (size_t k = 0; k < d->n_free; k++)
         d->alpha[d->free_idx[k]] = NV_Ith_S(d->y, k);
 }
@@ -644,6 +660,7 @@ static sim_status handle_event(sim_data *d)
         }
     }
     resolve_modes(d);
+    d->gen++;
     d->acc.events++;
     /* Zeno guard: events piling up at one instant (relative 1e-12 of a period). */
     if (d->t - d->zeno_t <= 1e-12 * d->m->drive.period) {
@@ -660,8 +677,22 @@ static sim_status handle_event(sim_data *d)
     return cv_setup(d);
 }
 
+static int pending_root(sim_data *d, double t_end, const double *ts, size_t nts, size_t *k,
+                        sim_sample_fn f, void *ctx, sim_status *st);
+
 sim_status sim_step2(sim_data *d, double t_next)
 {
+    if (d->root_pending) {
+        size_t k = 0;
+        sim_status st = SIM_OK;
+        int r = pending_root(d, t_next, NULL, 0, &k, NULL, NULL, &st);
+        if (r < 0)
+            return st;
+        if (r > 0) {
+            d->t = t_next;
+            return SIM_OK;
+        }
+    }
     while (d->t < t_next) {
         if (d->measured)
             CVodeSetStopTime(d->cv, t_next);
@@ -685,8 +716,151 @@ sim_status sim_step2(sim_data *d, double t_next)
             return SIM_ERR_SOLVER;
         }
         d->t = t_next;
+        d->gen++;
     }
     return SIM_OK;
+}
+
+/* A CVODE failure's message (flag < 0) with the time reached. */
+static sim_status solver_failed(sim_data *d, int flag, double tret)
+{
+    char reason[200];
+    snprintf(reason, sizeof reason, "%.199s", d->err);
+    char *name = CVodeGetReturnFlagName(flag); /* malloc'd by CVODE */
+    snprintf(d->err, sizeof d->err, "%.40s at t = %.10g: %.199s", name ? name : "CVODE", tret,
+             reason);
+    free(name);
+    return SIM_ERR_SOLVER;
+}
+
+/* The state at ts (within CVODE's last step) into d->alpha and d->t. */
+static int dense_at(sim_data *d, double ts)
+{
+    if (!d->ydky) {
+        d->ydky = N_VClone(d->y);
+        if (!d->ydky)
+            return -1;
+    }
+    if (CVodeGetDky(d->cv, ts, 0, d->ydky) != CV_SUCCESS)
+        return -1;
+    for (size_t k = 0; k < d->n_free; k++)
+        d->alpha[d->free_idx[k]] = NV_Ith_S(d->ydky, k);
+    d->t = ts;
+    d->gen++;
+    return 0;
+}
+
+/* Error at a failed dense output. */
+static sim_status dky_failed(sim_data *d, double t)
+{
+    snprintf(d->err, sizeof d->err, "CVodeGetDky failed at t = %.17g", t);
+    return SIM_ERR_SOLVER;
+}
+
+/* A joint event CVODE reported at d->root_t, beyond the end of the call that took the step
+ * (CV_ONE_STEP cannot stop at the end as CV_NORMAL does): outputs and the state up to the root
+ * still come from the step's interpolant (CVODE is not called until the event is handled), the
+ * root's state is still in d->y. Handles the event once the root is reached: returns 1 when
+ * t_end is before the root (state at t_end in view), 0 when the event was handled, or -1. */
+static int pending_root(sim_data *d, double t_end, const double *ts, size_t nts, size_t *k,
+                        sim_sample_fn f, void *ctx, sim_status *st)
+{
+    double tr = d->root_t;
+    for (; *k < nts && ts[*k] < tr && ts[*k] <= t_end; (*k)++) {
+        if (dense_at(d, ts[*k])) {
+            *st = dky_failed(d, ts[*k]);
+            return -1;
+        }
+        f(ctx, d, *k);
+    }
+    if (t_end < tr) {
+        if (dense_at(d, t_end)) {
+            *st = dky_failed(d, t_end);
+            return -1;
+        }
+        return 1;
+    }
+    gather(d);
+    d->t = tr;
+    for (; *k < nts && ts[*k] <= tr; (*k)++)
+        f(ctx, d, *k);
+    d->root_pending = 0;
+    *st = handle_event(d);
+    return *st == SIM_OK ? 0 : -1;
+}
+
+sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_t nts,
+                             sim_sample_fn f, void *ctx)
+{
+    size_t k = 0;
+    sim_status st = SIM_OK;
+    if (d->measured) {
+        for (; k < nts; k++) {
+            st = sim_step2(d, ts[k]);
+            if (st != SIM_OK)
+                return st;
+            f(ctx, d, k);
+        }
+        return sim_step2(d, t_next);
+    }
+    long nsteps = 0; /* steps since the last output: the budget max_steps (as CV_NORMAL's) */
+    for (;;) {
+        if (d->root_pending) {
+            int r = pending_root(d, t_next, ts, nts, &k, f, ctx, &st);
+            if (r < 0)
+                return st;
+            if (r > 0)
+                return SIM_OK;
+            nsteps = 0;
+        }
+        if (d->n_free == 0) {
+            /* every joint locked: CVODE's steps on the dummy state are unbounded, and only the
+             * output times bound how far apart the constraint moments' signs are checked (as in
+             * sim_step2), so step to each output time */
+            double tn = k < nts ? ts[k] : t_next;
+            st = sim_step2(d, tn);
+            if (st != SIM_OK)
+                return st;
+            if (k == nts)
+                return SIM_OK;
+            f(ctx, d, k++);
+            continue;
+        }
+        sunrealtype tcur = d->t;
+        if (CVodeGetCurrentTime(d->cv, &tcur) != CV_SUCCESS)
+            tcur = d->t;
+        /* the outputs the last step covers, from its interpolant */
+        for (; k < nts && ts[k] <= tcur && ts[k] <= t_next; k++) {
+            if (dense_at(d, ts[k]))
+                return dky_failed(d, ts[k]);
+            f(ctx, d, k);
+            nsteps = 0;
+        }
+        if (tcur >= t_next) {
+            /* past the end: the state at t_next from the same interpolant (as CV_NORMAL) */
+            if (d->t != t_next && dense_at(d, t_next))
+                return dky_failed(d, t_next);
+            d->t = t_next;
+            return SIM_OK;
+        }
+        if (++nsteps > d->m->max_steps) {
+            snprintf(d->err, sizeof d->err,
+                     "CV_TOO_MUCH_WORK at t = %.10g: %ld steps before the next output time "
+                     "(solver.max_steps)",
+                     (double)tcur, d->m->max_steps);
+            return SIM_ERR_SOLVER;
+        }
+        /* tout only sets the first step's size and direction: the next output time, as the
+         * stepping driver's CV_NORMAL calls would */
+        sunrealtype tret = d->t, tout = k < nts ? ts[k] : t_next;
+        int flag = CVode(d->cv, tout, d->y, &tret, CV_ONE_STEP);
+        if (flag < 0)
+            return solver_failed(d, flag, tret);
+        if (flag == CV_ROOT_RETURN) {
+            d->root_pending = 1;
+            d->root_t = tret;
+        }
+    }
 }
 
 double sim_time(const sim_data *d)
@@ -709,14 +883,46 @@ const unsigned char *sim_modes(const sim_data *d)
     return d->mode;
 }
 
+/* The balances at the state in view, solved once per state: observers that ask again at the
+ * same sample (the analysis, then the force and energy series) get the cached solution. */
 void sim_solve_now(sim_data *d, fil_out *out)
 {
-    double *keep = out->dalpha;
-    if (!keep)
-        out->dalpha = d->dalpha;
-    out->power = 1; /* observers get the dissipation too */
-    solve_at(d, d->t, d->alpha, out);
-    out->dalpha = keep ? keep : NULL;
+    size_t nj = d->nj;
+    if (!d->now_buf) {
+        d->now_buf = malloc(3 * (nj ? nj : 1) * sizeof(double));
+        if (!d->now_buf) { /* no memory for the cache: solve straight into out */
+            double *keep = out->dalpha;
+            if (!keep)
+                out->dalpha = d->dalpha;
+            out->power = 1;
+            solve_at(d, d->t, d->alpha, out);
+            out->dalpha = keep;
+            return;
+        }
+    }
+    fil_out *c = &d->now_out;
+    if (!d->now_valid || d->now_gen != d->gen) {
+        memset(c, 0, sizeof *c);
+        c->dalpha = d->now_buf;
+        c->moment = d->now_buf + nj;
+        c->lambda = d->now_buf + 2 * nj;
+        c->power = 1; /* observers get the dissipation too */
+        solve_at(d, d->t, d->alpha, c);
+        d->now_gen = d->gen;
+        d->now_valid = 1;
+    }
+    if (out->dalpha)
+        memcpy(out->dalpha, c->dalpha, nj * sizeof(double));
+    if (out->moment)
+        memcpy(out->moment, c->moment, nj * sizeof(double));
+    if (out->lambda)
+        memcpy(out->lambda, c->lambda, nj * sizeof(double));
+    out->F_pin[0] = c->F_pin[0];
+    out->F_pin[1] = c->F_pin[1];
+    out->M_act = c->M_act;
+    out->D = c->D;
+    out->P_el = c->P_el;
+    out->power = 1;
 }
 
 void sim_get_stats(sim_data *d, sim_stats *out)

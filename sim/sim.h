@@ -113,6 +113,17 @@ void sim_step1(sim_data *d, double t_next, const double *meas);
 /* Integrate to t_next (events handled on the way). */
 sim_status sim_step2(sim_data *d, double t_next);
 
+/* Integrate to t_next like sim_step2, calling f(ctx, d, k) at each output time ts[k] (nts of
+ * them, increasing, in (sim_time(d), t_next]) with the state at ts[k] in view (sim_time,
+ * sim_alpha, sim_base, sim_solve_now): taken from CVODE's dense output of the step that covers
+ * it (CVodeGetDky), not by stopping there, so the outputs cost no steps and no root checks;
+ * events are located and switched on the way as in sim_step2 (an output at an event time sees
+ * the state before the switch). f may not step d. With a measured base (sim_step1 with meas)
+ * it falls back to sim_step2 at each output time. */
+typedef void (*sim_sample_fn)(void *ctx, sim_data *d, size_t k);
+sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_t nts,
+                             sim_sample_fn f, void *ctx);
+
 /* Drive angle and rate at time t (the profile; no measurement). */
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta);
 
@@ -122,7 +133,8 @@ void sim_base(const sim_data *d, double *theta0, double *dtheta0);
 const double *sim_alpha(const sim_data *d);
 const unsigned char *sim_modes(const sim_data *d);
 
-/* Solve the balances at the current state (observers): fills out (arrays [N-1] or NULL). */
+/* Solve the balances at the current state (observers): fills out (arrays [N-1] or NULL), with
+ * the dissipation. Solved once per state: a second call at the same state copies the first. */
 void sim_solve_now(sim_data *d, fil_out *out);
 
 void sim_get_stats(sim_data *d, sim_stats *out);
@@ -168,6 +180,8 @@ typedef struct {
                             * fluid (the filament is force-free): the net pumping */
     double tip_amplitude;  /* last complete period: max_t |x_tip - mean_t x_tip| */
     int complete;          /* complete periods seen */
+    int no_force;          /* set by the caller: skip the per-sample solve for the force
+                            * (pin_force_mean and pump_force then stay 0) */
     double *xbuf, *ybuf;   /* [N+1] scratch */
 } sim_analysis;
 

@@ -46,11 +46,13 @@ void sim_analysis_sample(void *ctx, sim_data *d, int period, int sample, double 
         if (k > a->kmax_cur[i])
             a->kmax_cur[i] = k;
     }
-    fil_out out = { NULL, NULL, NULL, { 0, 0 }, 0, 0, 0, 0 };
-    sim_solve_now(d, &out);
-    a->fsum_cur += hypot(out.F_pin[0], out.F_pin[1]);
-    a->fx_cur += out.F_pin[0];
-    a->fy_cur += out.F_pin[1];
+    if (!a->no_force) {
+        fil_out out = { NULL, NULL, NULL, { 0, 0 }, 0, 0, 0, 0 };
+        sim_solve_now(d, &out);
+        a->fsum_cur += hypot(out.F_pin[0], out.F_pin[1]);
+        a->fx_cur += out.F_pin[0];
+        a->fy_cur += out.F_pin[1];
+    }
     double th, dth;
     sim_base(d, &th, &dth);
     fil_positions(&m->fil, th, al, a->xbuf, a->ybuf);

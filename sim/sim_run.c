@@ -1,4 +1,5 @@
-/* sim_run.c: the plain driver (see sim.h): output times, periods, until_periodic. */
+/* sim_run.c: the plain driver (see sim.h): output times, periods, until_periodic. The samples
+ * inside a period come from the integrator's dense output (sim_step2_samples): no stops. */
 #include "sim.h"
 
 #include <math.h>
@@ -11,6 +12,24 @@ static double wall_now(void)
     struct timespec ts;
     timespec_get(&ts, TIME_UTC);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The observer at the dense-output samples s = k + 1 of the current period. */
+typedef struct {
+    const sim_observer *obs;
+    double *cur; /* until_periodic: the period's joint angles at the samples, or NULL */
+    size_t nj;
+    int period;
+} run_ctx;
+
+static void run_sample(void *ctx, sim_data *d, size_t k)
+{
+    run_ctx *c = ctx;
+    int s = (int)k + 1;
+    if (c->obs && c->obs->sample)
+        c->obs->sample(c->obs->ctx, d, c->period, s, sim_time(d));
+    if (c->cur)
+        memcpy(c->cur + (size_t)s * c->nj, sim_alpha(d), c->nj * sizeof(double));
 }
 
 sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
@@ -31,28 +50,29 @@ sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
         cur = prev + (nj ? nj : 1) * (size_t)spp;
     }
     double w0 = wall_now();
+    double *ts = malloc((size_t)spp * sizeof(double));
+    if (!ts) {
+        free(prev);
+        return info->status = SIM_ERR_NOMEM;
+    }
+    run_ctx rc = { obs, cur, nj, 0 };
     sim_status st = sim_reset(d, 0.0, NULL);
     int p = 0;
     for (; st == SIM_OK && p < P; p++) {
-        for (int s = 0; s < spp; s++) {
-            double t = ((double)p * spp + s) * T / spp;
-            if (t > 0.0) {
-                sim_step1(d, t, NULL);
-                st = sim_step2(d, t);
-                if (st != SIM_OK)
-                    break;
-            }
-            if (obs && obs->sample)
-                obs->sample(obs->ctx, d, p, s, t);
-            if (cur)
-                memcpy(cur + (size_t)s * nj, sim_alpha(d), nj * sizeof(double));
-        }
-        if (st != SIM_OK)
-            break;
-        /* close the period at its end time before reporting it */
+        /* sample 0 at the period's start (where the last period ended), the others from the
+         * integrator's dense output on the way to the period's end */
+        double t0 = (double)p * T;
+        rc.period = p;
+        rc.cur = cur;
+        if (obs && obs->sample)
+            obs->sample(obs->ctx, d, p, 0, t0);
+        if (cur)
+            memcpy(cur, sim_alpha(d), nj * sizeof(double));
+        for (int s = 1; s < spp; s++)
+            ts[s - 1] = ((double)p * spp + s) * T / spp;
         double tend = (double)(p + 1) * T;
         sim_step1(d, tend, NULL);
-        st = sim_step2(d, tend);
+        st = sim_step2_samples(d, tend, ts, (size_t)(spp - 1), run_sample, &rc);
         if (st != SIM_OK)
             break;
         if (obs && obs->end_period)
@@ -77,6 +97,7 @@ sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
             cur = sw;
         }
     }
+    free(ts);
     if (st == SIM_OK && obs && obs->sample)
         obs->sample(obs->ctx, d, p, 0, sim_time(d));
     info->wall_s = wall_now() - w0;
