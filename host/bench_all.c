@@ -3,6 +3,7 @@
 
 #include "bench_beam.h"
 #include "bench_links.h"
+#include "bench_speed.h"
 #include "bench_util.h"
 #include "beam.h"
 #include "sim.h"
@@ -591,10 +592,18 @@ int bench_suite(int argc, char **argv, bench_set set)
                 "\ntargets: whole runs on one core, seconds (error: links max |joint "
                 "angle - reference|, rad; beam max relative of l and tip, error l: l alone)\n");
         bench_print_header(s.out, "target");
-        if (set != BENCH_SET_BEAM)
+        if (set != BENCH_SET_BEAM) {
             target_links(&s);
+            bench_speed_authors(&s.t, s.out, s.mode == MODE_SMOKE, s.repeats);
+        }
         if (set != BENCH_SET_LINKS)
             target_beam(&s);
+    }
+    if (set != BENCH_SET_BEAM) {
+        fprintf(s.out, "\noutputs: `cilium sim` on the rig per output kind against the bare "
+                       "integration of the same model (ms; overhead = run / bare - 1)\n");
+        bench_print_header(s.out, "output");
+        bench_speed_outputs(&s.t, s.out, dir, s.mode == MODE_SMOKE, s.repeats);
     }
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");

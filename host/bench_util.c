@@ -218,6 +218,9 @@ void bench_print_header(FILE *f, const char *section)
     else if (!strcmp(section, "target"))
         fprintf(f, "%-26s %-8s %7s %10s %10s %9s %9s %9s %s\n", "model", "method", "rtol", "error",
                 "error l", "wall s", "cpu s", "steps", "note");
+    else if (!strcmp(section, "output"))
+        fprintf(f, "%-26s %-18s %10s %10s %9s %s\n", "scene", "outputs", "ms run", "ms bare",
+                "overhead", "note");
     else
         fprintf(f, "%-22s %-16s %12s %10s %10s %8s\n", "scene", "skip", "answer diff", "ms on",
                 "ms off", "off/on");
@@ -241,7 +244,10 @@ void bench_print_row(FILE *f, const bench_row *r)
             snprintf(el, sizeof el, "%.2e", r->ratio);
         fprintf(f, "%-26s %-8s %7.0e %10.2e %10s %9.4f %9.4f %9.0f %s%s\n", r->model, r->method,
                 r->param, r->err, el, r->time, r->cpu, r->steps, r->note, r->ok ? "" : " FAILED");
-    } else
+    } else if (!strcmp(r->section, "output"))
+        fprintf(f, "%-26s %-18s %10.3f %10.3f %8.0f%% %s%s\n", r->model, r->method, r->time, r->cpu,
+                100.0 * r->ratio, r->note, r->ok ? "" : " FAILED");
+    else
         fprintf(f, "%-22s %-16s %12.2e %10.3f %10.3f %8.2f%s\n", r->model, r->method, r->err,
                 r->time, r->cpu, r->ratio, r->ok ? "" : " FAILED");
     fflush(f);

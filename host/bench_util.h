@@ -15,8 +15,9 @@
  * period, cpu = median CPU ms per period, steps/rhs per period, events per run), "rhs" (one
  * right-hand side: param = N, time = microseconds per call, ratio = ns per link), "skip"
  * (method = the skip; err = answer difference skip on vs off, time = ms with the skip on,
- * ratio = time off / time on). Caller owns the table (bench_table_free).
- * Not thread-safe (the cache counters and PLplot are process-wide). */
+ * ratio = time off / time on), "output" (method = the outputs of a `cilium sim` run; time = its
+ * ms, cpu = ms of the bare integration, ratio = time / cpu - 1). Caller owns the table
+ * (bench_table_free). Not thread-safe (the cache counters and PLplot are process-wide). */
 #ifndef CILIUM_BENCH_UTIL_H
 #define CILIUM_BENCH_UTIL_H
 

@@ -65,7 +65,7 @@ int main(void)
     const cJSON *mach = a ? cJSON_GetObjectItem(a, "machine") : NULL;
     CHECK(cJSON_IsString(cJSON_GetObjectItem(mach, "cpu")));
     CHECK(cJSON_IsNumber(cJSON_GetObjectItem(mach, "cores")));
-    int nwp = 0, nskip = 0, nrhs = 0, ntarget = 0;
+    int nwp = 0, nskip = 0, nrhs = 0, ntarget = 0, noutput = 0;
     for (int i = 0; ra && i < cJSON_GetArraySize(ra); i++) {
         const cJSON *x = cJSON_GetArrayItem(ra, i), *y = cJSON_GetArrayItem(rb, i);
         const char *sec = cJSON_GetObjectItem(x, "section")->valuestring;
@@ -83,6 +83,11 @@ int main(void)
             CHECK(cJSON_GetObjectItem(x, "err")->valuedouble < 1e-6);
         } else if (!strcmp(sec, "rhs")) {
             nrhs++;
+        } else if (!strcmp(sec, "output")) {
+            noutput++;
+            /* a `cilium sim` run and its bare integration, both timed */
+            CHECK(cJSON_GetObjectItem(x, "time")->valuedouble > 0.0);
+            CHECK(cJSON_GetObjectItem(x, "cpu")->valuedouble > 0.0);
         } else if (!strcmp(sec, "target")) {
             ntarget++;
             const cJSON *ea = cJSON_GetObjectItem(x, "err"), *eb = cJSON_GetObjectItem(y, "err");
@@ -94,7 +99,10 @@ int main(void)
     CHECK(nwp >= 10);
     CHECK_EQ(nskip, 5);
     CHECK_EQ(nrhs, 2);
-    CHECK_EQ(ntarget, 5); /* N = 20 elastic and dense, the rig, the beam's two laws */
+    /* N = 20 elastic and dense, the rig, the authors' case at its two accuracies, the beam's
+     * two laws */
+    CHECK_EQ(ntarget, 7);
+    CHECK_EQ(noutput, 2); /* no outputs, the tip */
     char pngs[96];
     snprintf(pngs, sizeof pngs, "%s/wp_rig.png", out1);
     CHECK(access(pngs, R_OK) == 0);
