@@ -70,6 +70,8 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         { "dense", SIM_LINSOL_DENSE, 0, 2e-8, 1e-9 },
         { "dense", SIM_LINSOL_DENSE, 0, 2e-8, 2e-9 },
         { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-8, 1e-10 },
+        { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-8, 1e-9 },
+        { "elastic", SIM_LINSOL_ELASTIC, 0, 2e-8, 1e-9 },
         { "dense dq", SIM_LINSOL_DENSE, 1, 1e-8, 1e-10 },
         /* the default accuracy */
         { "dense", SIM_LINSOL_DENSE, 0, 1e-5, 1e-7 },
@@ -77,9 +79,11 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         { "dense", SIM_LINSOL_DENSE, 0, 3e-4, 3e-6 },
         { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-4, 1e-6 },
         { "elastic", SIM_LINSOL_ELASTIC, 0, 3e-4, 3e-6 },
+        { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-3, 1e-5 },
+        { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-3, 1e-4 },
         { "dense dq", SIM_LINSOL_DENSE, 1, 1e-5, 1e-7 },
     };
-    static const size_t smoke_idx[] = { 1, 7 };
+    static const size_t smoke_idx[] = { 1, 12 }; /* dense tight, elastic default */
     size_t ncfg = smoke ? 2 : sizeof cfg / sizeof cfg[0];
     sim_model m;
     if (bench_links_paper_model(&m, 20, 0, 1e-4, 1))
@@ -108,7 +112,7 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         const char *name;
     } goals[2] = { { AUTHORS_TIGHT_ERR, AUTHORS_TIGHT_S, "tight (RelTol 1e-8)" },
                    { AUTHORS_DEFAULT_ERR, AUTHORS_DEFAULT_S, "default" } };
-    double best[2] = { INFINITY, INFINITY }, best_err[2] = { NAN, NAN };
+    double best[2] = { INFINITY, INFINITY }, best_err[2] = { NAN, NAN }, best_cpu[2] = { NAN, NAN };
     size_t best_i[2] = { 0, 0 };
     for (size_t k = 0; k < ncfg; k++) {
         const authors_cfg *c = &cfg[smoke ? smoke_idx[k] : k];
@@ -138,6 +142,7 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         for (int j = 0; r.ok && j < 2; j++)
             if (r.err <= goals[j].err && r.time < best[j]) {
                 best[j] = r.time;
+                best_cpu[j] = r.cpu;
                 best_err[j] = r.err;
                 best_i[j] = smoke ? smoke_idx[k] : k;
             }
@@ -146,10 +151,11 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         if (isfinite(best[j]))
             fprintf(out,
                     "  authors' %s accuracy (tip error <= %.1e): %s rtol %.0e atol %.0e, %.2f ms "
-                    "(error %.1e): %.0f times their %.1f s (target 10000)\n",
+                    "wall, %.2f ms CPU (error %.1e): %.0f times their %.1f s (CPU: %.0f; target "
+                    "10000)\n",
                     goals[j].name, goals[j].err, cfg[best_i[j]].method, cfg[best_i[j]].rtol,
-                    cfg[best_i[j]].atol, 1e3 * best[j], best_err[j], goals[j].secs / best[j],
-                    goals[j].secs);
+                    cfg[best_i[j]].atol, 1e3 * best[j], 1e3 * best_cpu[j], best_err[j],
+                    goals[j].secs / best[j], goals[j].secs, goals[j].secs / best_cpu[j]);
         else
             fprintf(out, "  authors' %s accuracy (tip error <= %.1e): no configuration here\n",
                     goals[j].name, goals[j].err);
