@@ -67,7 +67,7 @@ void bench_speed_authors(bench_table *t, FILE *out, int smoke, int repeats)
         /* the tight accuracy */
         { "dense", SIM_LINSOL_DENSE, 0, 1e-8, 1e-10 },
         { "dense", SIM_LINSOL_DENSE, 0, 1e-8, 1e-9 },
-        { "dense", SIM_LINSOL_DENSE, 0, 2e-8, 1e-9 },
+        { "dense", SIM_LINSOL_DENSE, 0, 1e-8, 2e-9 },
         { "dense", SIM_LINSOL_DENSE, 0, 2e-8, 2e-9 },
         { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-8, 1e-10 },
         { "elastic", SIM_LINSOL_ELASTIC, 0, 1e-8, 1e-9 },
