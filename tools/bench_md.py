@@ -113,6 +113,22 @@ def main():
             L.append(f"| {r['model']} | {r['method']} | {fmt(r['err'], '.1e')} | "
                      f"{fmt(r['time'], '.3g')} | {fmt(r['cpu'], '.3g')} | "
                      f"{fmt(r['ratio'], '.2f')} |")
+    if any(r["section"] == "output" for r in rows):
+        L.append("")
+        L.append("## Outputs")
+        L.append("")
+        L.append("`cilium sim` on the rig for one period (200 samples) per output kind, against "
+                 "the bare integration of the same model (sim_reset and one sim_step2), side by "
+                 "side; the note gives the part inside sim_run (integration, sampling, observers, "
+                 "CSV lines). See docs/speed.md.")
+        L.append("")
+        L.append("| scene | outputs | ms run | ms bare | overhead | note |")
+        L.append("|---|---|---|---|---|---|")
+        for r in rows:
+            if r["section"] == "output":
+                L.append(f"| {r['model']} | {r['method']} | {fmt(r['time'], '.3g')} | "
+                         f"{fmt(r['cpu'], '.3g')} | {fmt(None if r['ratio'] is None else 100 * r['ratio'], '.0f')} % | "
+                         f"{r.get('note', '')}{'' if r['ok'] else ' FAILED'} |")
     L.append("")
     with open(out, "w") as f:
         f.write("\n".join(L))
