@@ -15,12 +15,38 @@
 #define VLEN(v)  ((size_t)NV_LENGTH_S(v))
 #define VDATA(v) NV_DATA_S(v)
 
+/* z = a x + b y for n elements; the in-place cases (z is x, the most common: CVODE's predictor
+ * adds its history arrays in place) unrolled by four: these vectors are short (tens of
+ * elements), so the loop overhead counts. */
+static void lin_inplace(size_t n, double a, double *z, double b, const double *y)
+{
+    size_t i = 0;
+    if (a == 1.0) {
+        for (; i + 4 <= n; i += 4) {
+            double y0 = y[i], y1 = y[i + 1], y2 = y[i + 2], y3 = y[i + 3];
+            z[i] += b * y0;
+            z[i + 1] += b * y1;
+            z[i + 2] += b * y2;
+            z[i + 3] += b * y3;
+        }
+        for (; i < n; i++)
+            z[i] += b * y[i];
+        return;
+    }
+    for (; i < n; i++)
+        z[i] = a * z[i] + b * y[i];
+}
+
 static void k_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 {
     size_t n = VLEN(x);
     const double *xd = VDATA(x), *yd = VDATA(y);
     double *zd = VDATA(z);
-    if (a == 1.0 && b == 1.0) {
+    if (zd == xd && zd != yd) {
+        lin_inplace(n, a, zd, b, yd);
+    } else if (zd == yd && zd != xd) {
+        lin_inplace(n, b, zd, a, xd);
+    } else if (a == 1.0 && b == 1.0) {
         for (size_t i = 0; i < n; i++)
             zd[i] = xd[i] + yd[i];
     } else if (a == 1.0 && b == -1.0) {
