@@ -224,6 +224,16 @@ int cmd_drive(int argc, char **argv)
         fprintf(stderr, "cilium drive: %s\n", err);
         return 2;
     }
+    const cJSON *prof = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(tree, "actuation"), "profile");
+    if (o.via_firmware && cJSON_IsString(prof) && !strcmp(prof->valuestring, "sampled")) {
+        fprintf(stderr,
+                "cilium drive: %s: actuation.profile: --via firmware streams a sine or a "
+                "sweep, not samples (drive a sampled profile as the bus master)\n",
+                path);
+        cJSON_Delete(tree);
+        return 2;
+    }
     int rc =
         o.via_firmware ? drive_run_firmware(&o, path, tree, NULL) : drive_run(&o, path, tree, NULL);
     cJSON_Delete(tree);

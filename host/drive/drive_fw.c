@@ -174,18 +174,21 @@ static int fw_bring_up(drive_session *s)
     const sim_model *m = &s->m;
     double dt = s->dt, T = m->drive.period;
     char why[300], detail[340];
-    double pv_rad = 1.25 * m->drive.amplitude * (2 * 3.14159265358979323846 / T);
+    int sweep = m->drive.kind == PROFILE_SWEEP;
+    double pv_rad = 1.25 * (sweep ? m->drive.sweep.speed
+                                  : m->drive.amplitude * (2 * 3.14159265358979323846 / T));
     long pv = lround(ceil(pv_rad / XL430_VELOCITY_UNIT_RAD_S));
     long pa =
         lround(ceil(0.25 * (double)pv * XL430_VELOCITY_UNIT_RAD_S / dt / XL430_ACCEL_UNIT_RAD_S2));
     struct {
         const char *k;
         double v;
-    } sets[] = { { "amplitude", m->drive.amplitude },
-                 { "period", T },
-                 { "centre", m->drive.centre },
-                 { "phase", m->drive.phase },
-                 { "ramp", m->drive.ramp_periods },
+    } sets[] = { /* the profile: a sine's five keys, or a sweep's (the first five rows) */
+                 { sweep ? "from" : "amplitude", sweep ? m->drive.sweep.from : m->drive.amplitude },
+                 { sweep ? "to" : "period", sweep ? m->drive.sweep.to : T },
+                 { sweep ? "speed" : "centre", sweep ? m->drive.sweep.speed : m->drive.centre },
+                 { sweep ? "blend" : "phase", sweep ? m->drive.sweep.blend : m->drive.phase },
+                 { sweep ? "half_sweeps" : "ramp", sweep ? 0.0 : m->drive.ramp_periods },
                  { "min", s->lo - 1e-9 },
                  { "max", s->hi + 1e-9 },
                  { "dt_ms", (double)lround(dt * 1000.0) },
@@ -193,12 +196,13 @@ static int fw_bring_up(drive_session *s)
                  { "id", o->id },
                  { "baud", o->baud },
                  { "profile_velocity", (double)(pv < 1 ? 1 : pv) },
-                 { "profile_acceleration", (double)(pa > 32767 ? 32767 : pa) } };
+                 { "profile_acceleration", (double)(pa > 32767 ? 32767 : pa) }
+    };
     if (link_cmd(&f->l, why, sizeof why, "ping", NULL, 0)) {
         drive_session_stop(s, "no firmware", "ping: %s", why);
         return -1;
     }
-    if (link_cmd(&f->l, why, sizeof why, "set kind sine", NULL, 0)) {
+    if (link_cmd(&f->l, why, sizeof why, sweep ? "set kind sweep" : "set kind sine", NULL, 0)) {
         drive_session_stop(s, "firmware refused", "%s", why);
         return -1;
     }

@@ -155,6 +155,16 @@ static void hw_bits(int v, char *out, size_t len)
 /* Peak speed of the commanded profile (rad/s), a bound through the ramp. */
 static double peak_speed(const sim_drive *dr)
 {
+    if (dr->kind == PROFILE_SWEEP)
+        return dr->sweep.speed;
+    if (dr->kind == PROFILE_SAMPLED) {
+        /* the samples' steepest chord (the Hermite's slopes are averages of chords) */
+        double v = 0.0;
+        for (size_t k = 1; k < dr->sampled.n; k++)
+            v = fmax(v, fabs(dr->sampled.angle[k] - dr->sampled.angle[k - 1]) /
+                            (dr->sampled.t[k] - dr->sampled.t[k - 1]));
+        return v;
+    }
     double w = 2.0 * 3.14159265358979323846 / dr->period;
     double ramp = dr->ramp_periods > 0 ? 1.875 / (dr->ramp_periods * dr->period) : 0.0;
     return dr->amplitude * (w + ramp);

@@ -27,3 +27,11 @@ cilium_add_test(test_drive_firmware SOURCES test_drive_firmware.c LIBS cilium_ho
 target_include_directories(test_drive_firmware PRIVATE ${DRIVE_INC})
 set_tests_properties(test_drive_firmware PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+# the drive with a sweep scene (commanded angle against the sweep's closed form) and a
+# sampled scene refused --via firmware
+if(Python3_EXECUTABLE)
+  add_test(NAME drive_profiles
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/drive_profiles.py
+                   $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
+  set_tests_properties(drive_profiles PROPERTIES TIMEOUT 120)
+endif()
