@@ -2,6 +2,8 @@
  * for the reduced state (free joints only), joint-stop events and mode resolution. */
 #include "sim.h"
 
+#include "cv_call.h"
+
 #include "profile.h"
 #include "scene_schema.h"
 #include "sim_kernels.h"
@@ -408,6 +410,12 @@ static sim_status cv_setup(sim_data *d)
     }
     sunindextype n = (sunindextype)(d->n_free ? d->n_free : 1);
     int flag = 0;
+/* each CVODE set-up call checked: the first that fails is named (CV_CALL), none after it runs */
+#define SETUP(call)                                                                                \
+    do {                                                                                           \
+        if (flag == 0 && CV_CALL(call, d->err, sizeof d->err, "sim"))                              \
+            flag = -1;                                                                             \
+    } while (0)
     d->ls_ready = 0; /* new modes, new state: the elastic solver sets up again */
     if (d->cv && n == d->cv_n) {
         flush_stats(d);
@@ -415,7 +423,7 @@ static sim_status cv_setup(sim_data *d)
             NV_Ith_S(d->y, k) = d->alpha[d->free_idx[k]];
         if (d->n_free == 0)
             NV_Ith_S(d->y, 0) = 0.0;
-        flag = CVodeReInit(d->cv, d->t, d->y);
+        SETUP(CVodeReInit(d->cv, d->t, d->y));
     } else {
         cv_destroy(d);
         d->y = N_VNew_Serial(n, d->ctx);
@@ -431,9 +439,9 @@ static sim_status cv_setup(sim_data *d)
         if (!d->cv)
             return SIM_ERR_NOMEM;
         CVodeSetErrHandlerFn(d->cv, err_handler, d);
-        flag |= CVodeInit(d->cv, rhs, d->t, d->y);
-        flag |= CVodeSStolerances(d->cv, m->rtol, m->atol);
-        flag |= CVodeSetUserData(d->cv, d);
+        SETUP(CVodeInit(d->cv, rhs, d->t, d->y));
+        SETUP(CVodeSStolerances(d->cv, m->rtol, m->atol));
+        SETUP(CVodeSetUserData(d->cv, d));
         sim_linsol ls = m->linsol;
         if (ls == SIM_LINSOL_AUTO)
             ls = n < SIM_LINSOL_AUTO_N ? SIM_LINSOL_DENSE : SIM_LINSOL_ELASTIC;
@@ -458,7 +466,7 @@ static sim_status cv_setup(sim_data *d)
             sim_kernels_matrix(d->A); /* lsetup's copies and I - gamma J */
         if (!d->LS)
             return SIM_ERR_NOMEM;
-        flag |= CVodeSetLinearSolver(d->cv, d->LS, d->A);
+        SETUP(CVodeSetLinearSolver(d->cv, d->LS, d->A));
         if (d->A && !m->jacobian_dq) {
             if (!d->jac) {
                 size_t nj = d->nj ? d->nj : 1;
@@ -467,27 +475,27 @@ static sim_status cv_setup(sim_data *d)
                     return SIM_ERR_NOMEM;
                 d->jwork = d->jac + nj * nj;
             }
-            flag |= CVodeSetJacFn(d->cv, jac_fn);
+            SETUP(CVodeSetJacFn(d->cv, jac_fn));
         }
         if (d->A)
-            flag |=
-                CVodeSetJacEvalFrequency(d->cv, m->jac_every > 0 ? m->jac_every : SIM_JAC_EVERY);
-        flag |= CVodeSetMaxNumSteps(d->cv, m->max_steps);
+            SETUP(CVodeSetJacEvalFrequency(d->cv, m->jac_every > 0 ? m->jac_every : SIM_JAC_EVERY));
+        SETUP(CVodeSetMaxNumSteps(d->cv, m->max_steps));
         if (m->hmax > 0.0)
-            flag |= CVodeSetMaxStep(d->cv, m->hmax);
-        flag |= CVodeSetNoInactiveRootWarn(d->cv);
+            SETUP(CVodeSetMaxStep(d->cv, m->hmax));
+        SETUP(CVodeSetNoInactiveRootWarn(d->cv));
         d->cv_n = n;
     }
-    if (flag == 0)
-        flag = CVodeRootInit(d->cv, d->n_roots, d->n_roots ? groot : NULL);
+    SETUP(CVodeRootInit(d->cv, d->n_roots, d->n_roots ? groot : NULL));
     if (flag == 0 && d->n_roots) {
         for (int r = 0; r < d->n_roots; r++)
             d->rootdir[r] = -1;
-        flag = CVodeSetRootDirection(d->cv, d->rootdir);
+        SETUP(CVodeSetRootDirection(d->cv, d->rootdir));
     }
     d->acc.reinits++;
+#undef SETUP
     if (flag != 0) {
-        snprintf(d->err, sizeof d->err, "CVODE set-up failed at t = %.17g", d->t);
+        size_t l = strlen(d->err);
+        snprintf(d->err + l, sizeof d->err - l, " at t = %.17g", d->t);
         return SIM_ERR_SOLVER;
     }
     return SIM_OK;
