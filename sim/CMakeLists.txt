@@ -8,4 +8,4 @@ target_link_libraries(cilium_sim ${cilium_sim_SCOPE} cilium_common
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixband_shared
   SUNDIALS::sunlinsoldense_shared SUNDIALS::sunlinsolband_shared
-  PkgConfig::CJSON m)
+  PkgConfig::CJSON PkgConfig::LAPACKE OpenMP::OpenMP_C m)

@@ -13,6 +13,7 @@ packages=(
   qemu-system-arm
   python3
   libomp-dev libopenmpi-dev openmpi-bin
+  liblapacke-dev libopenblas-dev
   dfu-util
 )
 

@@ -1,0 +1,260 @@
+/* hydro.c: regularised Stokeslet kernels, the wall image system, dense mobility and the
+ * resistance solve (see hydro.h; the equations in docs/hydro.md section 1). */
+#include "hydro.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+#define HYDRO_PI 3.14159265358979323846
+
+int hydro_wall_plane(hydro_wall *w, const double p[3], const double n[3])
+{
+    double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    memset(w, 0, sizeof *w);
+    if (!(l > 0.0) || !isfinite(l))
+        return -1;
+    for (int i = 0; i < 3; i++) {
+        w->p[i] = p[i];
+        w->n[i] = n[i] / l;
+    }
+    w->on = 1;
+    return 0;
+}
+
+double hydro_wall_height(const hydro_wall *w, const double x[3])
+{
+    if (!w || !w->on)
+        return 1e300;
+    return (x[0] - w->p[0]) * w->n[0] + (x[1] - w->p[1]) * w->n[1] + (x[2] - w->p[2]) * w->n[2];
+}
+
+void hydro_stokeslet(const double r[3], double eps, double mu, double S[9])
+{
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], e2 = eps * eps;
+    double d = r2 + e2, c = 1.0 / (8.0 * HYDRO_PI * mu * d * sqrt(d));
+    double iso = (r2 + 2.0 * e2) * c;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            S[3 * i + j] = (i == j ? iso : 0.0) + r[i] * r[j] * c;
+}
+
+/* The image system at the mirror point y* = (y1, y2, -h), R = x - y*, Delta = diag(1, 1, -1):
+ * 8 pi mu S_ij = Stokeslet(r) - Stokeslet(R) (unscaled)
+ *   - 6 h^2 eps^2 Delta_ij / E^5                                    (blob term)
+ *   + 2 h^2 [Delta_ij / E^3 - 3 R_i R_j Delta_jj / E^5]              (source dipole)
+ *   + 2 h [delta_i3 R_j Delta_jj (R^2 + 4 eps^2) / E^5 - Delta_ij R_3 / E^3
+ *          + delta_j3 R_i / E^3 + 3 R_3 R_i R_j Delta_jj / E^5]       (Stokes dipole)
+ *   - 6 h eps^2 (delta_i3 R_j - delta_ij R_3) / E^5                   (rotlet difference)
+ * with E = sqrt(R^2 + eps^2). On z = 0 (r = (R_1, R_2, -R_3)) the terms cancel identically. */
+void hydro_blakelet(const double x[3], const double y[3], double eps, double mu, double S[9])
+{
+    double r[3] = { x[0] - y[0], x[1] - y[1], x[2] - y[2] };
+    double h = y[2], R[3] = { r[0], r[1], x[2] + h };
+    double e2 = eps * eps;
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    double R2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
+    double dr = r2 + e2, dR = R2 + e2;
+    double ir3 = 1.0 / (dr * sqrt(dr)), iE3 = 1.0 / (dR * sqrt(dR)), iE5 = iE3 / dR;
+    const double Dl[3] = { 1.0, 1.0, -1.0 };
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double dij = i == j ? 1.0 : 0.0, Dij = dij * Dl[i];
+            double v = (dij * (r2 + 2.0 * e2) + r[i] * r[j]) * ir3;
+            v -= (dij * (R2 + 2.0 * e2) + R[i] * R[j]) * iE3;
+            v -= 6.0 * h * h * e2 * Dij * iE5;
+            v += 2.0 * h * h * (Dij * iE3 - 3.0 * R[i] * R[j] * Dl[j] * iE5);
+            double sd = -Dij * R[2] * iE3 + 3.0 * R[2] * R[i] * R[j] * Dl[j] * iE5;
+            if (i == 2)
+                sd += R[j] * Dl[j] * (R2 + 4.0 * e2) * iE5;
+            if (j == 2)
+                sd += R[i] * iE3;
+            v += 2.0 * h * sd;
+            v -= 6.0 * h * e2 * ((i == 2 ? R[j] : 0.0) - dij * R[2]) * iE5;
+            S[3 * i + j] = v / (8.0 * HYDRO_PI * mu);
+        }
+}
+
+/* Orthonormal frame (e1, e2, n) of a wall: Q columns, local = Q^T (x - p). */
+static void wall_frame(const hydro_wall *w, double Q[9])
+{
+    const double *n = w->n;
+    /* e1: n crossed with the axis least aligned with n */
+    double a[3] = { 0.0, 0.0, 0.0 };
+    int k = fabs(n[0]) <= fabs(n[1]) && fabs(n[0]) <= fabs(n[2])
+                ? 0
+                : (fabs(n[1]) <= fabs(n[2]) ? 1 : 2);
+    a[k] = 1.0;
+    double e1[3] = { a[1] * n[2] - a[2] * n[1], a[2] * n[0] - a[0] * n[2],
+                     a[0] * n[1] - a[1] * n[0] };
+    double l = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+    for (int i = 0; i < 3; i++)
+        e1[i] /= l;
+    double e2[3] = { n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2],
+                     n[0] * e1[1] - n[1] * e1[0] };
+    for (int i = 0; i < 3; i++) {
+        Q[3 * i] = e1[i];
+        Q[3 * i + 1] = e2[i];
+        Q[3 * i + 2] = n[i];
+    }
+}
+
+static void to_local(const hydro_wall *w, const double Q[9], const double x[3], double xl[3])
+{
+    double d[3] = { x[0] - w->p[0], x[1] - w->p[1], x[2] - w->p[2] };
+    for (int j = 0; j < 3; j++)
+        xl[j] = Q[j] * d[0] + Q[3 + j] * d[1] + Q[6 + j] * d[2];
+}
+
+/* S = Q S_local Q^T */
+static void wall_kernel_q(const hydro_wall *w, const double Q[9], const double x[3],
+                          const double y[3], double eps, double mu, double S[9])
+{
+    double xl[3], yl[3], Sl[9], T[9];
+    to_local(w, Q, x, xl);
+    to_local(w, Q, y, yl);
+    hydro_blakelet(xl, yl, eps, mu, Sl);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            T[3 * i + j] = Q[3 * i] * Sl[j] + Q[3 * i + 1] * Sl[3 + j] + Q[3 * i + 2] * Sl[6 + j];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            S[3 * i + j] =
+                T[3 * i] * Q[3 * j] + T[3 * i + 1] * Q[3 * j + 1] + T[3 * i + 2] * Q[3 * j + 2];
+}
+
+void hydro_kernel(const hydro_wall *w, const double x[3], const double y[3], double eps, double mu,
+                  double S[9])
+{
+    if (!w || !w->on) {
+        double r[3] = { x[0] - y[0], x[1] - y[1], x[2] - y[2] };
+        hydro_stokeslet(r, eps, mu, S);
+        return;
+    }
+    double Q[9];
+    wall_frame(w, Q);
+    wall_kernel_q(w, Q, x, y, eps, mu, S);
+}
+
+void hydro_velocity(const hydro_wall *w, size_t M, const double *y, const double *f, double eps,
+                    double mu, const double x[3], double u[3])
+{
+    double Q[9];
+    int wall = w && w->on;
+    if (wall)
+        wall_frame(w, Q);
+    double u0 = 0.0, u1 = 0.0, u2 = 0.0;
+#pragma omp parallel for reduction(+ : u0, u1, u2) if (M > 256) schedule(static)
+    for (size_t b = 0; b < M; b++) {
+        double S[9];
+        if (wall) {
+            wall_kernel_q(w, Q, x, y + 3 * b, eps, mu, S);
+        } else {
+            double r[3] = { x[0] - y[3 * b], x[1] - y[3 * b + 1], x[2] - y[3 * b + 2] };
+            hydro_stokeslet(r, eps, mu, S);
+        }
+        const double *fb = f + 3 * b;
+        u0 += S[0] * fb[0] + S[1] * fb[1] + S[2] * fb[2];
+        u1 += S[3] * fb[0] + S[4] * fb[1] + S[5] * fb[2];
+        u2 += S[6] * fb[0] + S[7] * fb[1] + S[8] * fb[2];
+    }
+    u[0] = u0;
+    u[1] = u1;
+    u[2] = u2;
+}
+
+/* Block (a, b) of the mobility into the dim x dim corner of a column-major matrix. */
+static void mobility_dim(const hydro_wall *w, size_t M, const double *x, size_t xs, size_t dim,
+                         double eps, double mu, double *G)
+{
+    size_t n = dim * M;
+    double Q[9];
+    int wall = w && w->on;
+    if (wall)
+        wall_frame(w, Q);
+#pragma omp parallel for if (M > 48) schedule(static)
+    for (size_t b = 0; b < M; b++) {
+        double yb[3] = { x[xs * b], x[xs * b + 1], xs == 3 ? x[xs * b + 2] : 0.0 };
+        for (size_t a = 0; a < M; a++) {
+            double xa[3] = { x[xs * a], x[xs * a + 1], xs == 3 ? x[xs * a + 2] : 0.0 }, S[9];
+            if (wall) {
+                wall_kernel_q(w, Q, xa, yb, eps, mu, S);
+            } else {
+                double r[3] = { xa[0] - yb[0], xa[1] - yb[1], xa[2] - yb[2] };
+                hydro_stokeslet(r, eps, mu, S);
+            }
+            for (size_t j = 0; j < dim; j++)
+                for (size_t i = 0; i < dim; i++)
+                    G[(dim * a + i) + (dim * b + j) * n] = S[3 * i + j];
+        }
+    }
+}
+
+void hydro_mobility(const hydro_wall *w, size_t M, const double *x, double eps, double mu,
+                    double *G)
+{
+    mobility_dim(w, M, x, 3, 3, eps, mu, G);
+}
+
+void hydro_mobility_planar(const hydro_wall *w, size_t M, const double *x, double eps, double mu,
+                           double *G)
+{
+    mobility_dim(w, M, x, 2, 2, eps, mu, G);
+}
+
+void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const double *d, int q,
+                          double eps, double mu, double *G)
+{
+    size_t n = 2 * M, nq = (size_t)(q > 0 ? q : 1);
+    double Q[9], iq2 = 1.0 / (double)(nq * nq);
+    int wall = w && w->on;
+    if (wall)
+        wall_frame(w, Q);
+        /* lower triangle of blocks (a >= b), mirrored: the kernel's symmetry makes G symmetric */
+#pragma omp parallel for if (M > 24) schedule(dynamic, 4)
+    for (size_t b = 0; b < M; b++) {
+        for (size_t a = b; a < M; a++) {
+            double acc[4] = { 0.0, 0.0, 0.0, 0.0 };
+            for (size_t t = 0; t < nq; t++) {
+                double ft = ((double)t + 0.5) / (double)nq - 0.5;
+                double xa[3] = { c[2 * a] + ft * d[2 * a], c[2 * a + 1] + ft * d[2 * a + 1], 0.0 };
+                for (size_t s = 0; s < nq; s++) {
+                    double fs = ((double)s + 0.5) / (double)nq - 0.5, S[9];
+                    double yb[3] = { c[2 * b] + fs * d[2 * b], c[2 * b + 1] + fs * d[2 * b + 1],
+                                     0.0 };
+                    if (wall) {
+                        wall_kernel_q(w, Q, xa, yb, eps, mu, S);
+                    } else {
+                        double r[3] = { xa[0] - yb[0], xa[1] - yb[1], 0.0 };
+                        hydro_stokeslet(r, eps, mu, S);
+                    }
+                    acc[0] += S[0];
+                    acc[1] += S[1];
+                    acc[2] += S[3];
+                    acc[3] += S[4];
+                }
+            }
+            for (int i = 0; i < 2; i++)
+                for (int j = 0; j < 2; j++) {
+                    double v = acc[2 * i + j] * iq2;
+                    G[(2 * a + (size_t)i) + (2 * b + (size_t)j) * n] = v;
+                    G[(2 * b + (size_t)j) + (2 * a + (size_t)i) * n] = v;
+                }
+        }
+    }
+}
+
+hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u)
+{
+    /* the kernel is symmetric up to its regularisation (exactly without a wall): use the
+     * symmetric part, lower triangle */
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = j + 1; i < n; i++)
+            G[i + j * n] = 0.5 * (G[i + j * n] + G[j + i * n]);
+    lapack_int N = (lapack_int)n, R = (lapack_int)nrhs;
+    if (LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'L', N, G, N) != 0)
+        return HYDRO_ERR_NOT_SPD;
+    if (nrhs && LAPACKE_dpotrs(LAPACK_COL_MAJOR, 'L', N, R, G, N, u, N) != 0)
+        return HYDRO_ERR_NOT_SPD;
+    return HYDRO_OK;
+}

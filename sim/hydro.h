@@ -1,0 +1,85 @@
+/* hydro.h: regularised Stokeslets (docs/hydro.md): the kernels of Stokes flow driven by
+ * regularised point forces, in free space and above a plane no-slip wall, the dense mobility
+ * matrix of a set of points, and the resistance of the N-link filament built on them.
+ *
+ * Kernels (pure functions, no state). A force f (on the fluid) at y, spread by the blob
+ * phi_eps(r) = 15 eps^4 / (8 pi (r^2 + eps^2)^(7/2)) (Cortez, Fauci & Medovikov 2005), gives
+ * the exact Stokes velocity u(x) = S(x, y) f with
+ *   S_ij = [delta_ij (r^2 + 2 eps^2) + r_i r_j] / (8 pi mu (r^2 + eps^2)^(3/2)),  r = x - y.
+ * With a wall, S gains the regularised image system of Ainley, Durkin, Embid, Boindala &
+ * Cortez (J. Comput. Phys. 227, 2008; the sign correction of Smith, Proc. R. Soc. A 465,
+ * 2009): an opposite Stokeslet, a blob term, a source dipole, a Stokes dipole and a rotlet
+ * difference at the mirror point, so that u = 0 exactly on the wall for every eps.
+ * S is 3x3, row-major: S[3 i + j] = velocity component i per force component j.
+ *
+ * The mobility of M points is the 3M x 3M matrix G (column-major, as LAPACK wants it), block
+ * (a, b) = S(x_a, x_b); hydro_solve_forces() symmetrises it, factors it by Cholesky (LAPACK
+ * dpotrf; a matrix that is not positive definite is reported, never used) and gives the forces
+ * that produce prescribed velocities (the resistance problem). Pair sums run under OpenMP.
+ *
+ * Units: the caller's (lengths, viscosity mu, forces: consistent). Buffers are caller-owned.
+ * Errors: functions that can fail return HYDRO_OK or a negative hydro_status. */
+#ifndef CILIUM_HYDRO_H
+#define CILIUM_HYDRO_H
+
+#include <stddef.h>
+
+typedef enum {
+    HYDRO_OK = 0,
+    HYDRO_ERR_NOT_SPD = -1, /* the (symmetrised) mobility is not positive definite */
+    HYDRO_ERR_NOMEM = -2,
+    HYDRO_ERR_CONTACT = -3, /* a point reached the wall (height < its limit) */
+} hydro_status;
+
+/* A plane wall: point p on it, unit normal n pointing into the fluid. on = 0: no wall. */
+typedef struct {
+    int on;
+    double p[3];
+    double n[3]; /* |n| = 1 (hydro_wall_plane normalises) */
+} hydro_wall;
+
+/* Set a wall through p with normal n (any length > 0); returns 0, or -1 if |n| = 0. */
+int hydro_wall_plane(hydro_wall *w, const double p[3], const double n[3]);
+
+/* Height of x above the wall (signed: < 0 beyond it); +inf-like 1e300 without a wall. */
+double hydro_wall_height(const hydro_wall *w, const double x[3]);
+
+/* Free-space regularised Stokeslet S(r), r = x - y. */
+void hydro_stokeslet(const double r[3], double eps, double mu, double S[9]);
+
+/* The regularised Stokeslet at y above the wall z = 0 (fluid z > 0), with its images, at x. */
+void hydro_blakelet(const double x[3], const double y[3], double eps, double mu, double S[9]);
+
+/* S(x, y) for any wall (w NULL or w->on = 0: free space): the plane is rotated to z = 0. */
+void hydro_kernel(const hydro_wall *w, const double x[3], const double y[3], double eps, double mu,
+                  double S[9]);
+
+/* Velocity at x of forces f [3M] at points y [3M]. */
+void hydro_velocity(const hydro_wall *w, size_t M, const double *y, const double *f, double eps,
+                    double mu, const double x[3], double u[3]);
+
+/* The 3M x 3M mobility G of points x [3M] (column-major, leading dimension 3M). */
+void hydro_mobility(const hydro_wall *w, size_t M, const double *x, double eps, double mu,
+                    double *G);
+
+/* The same for planar problems: points (x, y) [2M] in the plane z = 0, a wall (if any) whose
+ * normal lies in that plane, so in-plane forces drive in-plane velocities only: the 2M x 2M
+ * in-plane part of G (column-major). */
+void hydro_mobility_planar(const hydro_wall *w, size_t M, const double *x, double eps, double mu,
+                           double *G);
+
+/* Galerkin mobility of M straight cells in the plane z = 0, each carrying a constant force
+ * density: cell a runs from c_a - d_a/2 to c_a + d_a/2 (c, d [2M]). Block (a, b) maps cell
+ * b's total force to cell a's mean velocity: (1/q^2) sum_{t,s} S(y_{a,t}, y_{b,s}) over the q
+ * midpoint sub-points y_{a,t} = c_a + ((t + 1/2)/q - 1/2) d_a of each cell. Symmetric by
+ * construction (S(x, y) = S(y, x)^T, with or without the wall); a wall's normal must lie in the
+ * plane. G is 2M x 2M column-major. For a rigid cell the mean velocity is the centre's, so
+ * F . u_centre is the cell's exact dissipation. */
+void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const double *d, int q,
+                          double eps, double mu, double *G);
+
+/* Resistance problem: G [n x n] (overwritten by its Cholesky factor) symmetrised then factored;
+ * the nrhs columns of u [n x nrhs] (column-major) are replaced by the forces G^-1 u. */
+hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u);
+
+#endif
