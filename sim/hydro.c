@@ -202,41 +202,107 @@ void hydro_mobility_planar(const hydro_wall *w, size_t M, const double *x, doubl
     mobility_dim(w, M, x, 2, 2, eps, mu, G);
 }
 
+/* The in-plane part of the wall kernel for a wall whose normal lies in the plane: in the
+ * wall's frame (xi along the wall, eta the height) both points have no out-of-plane offset;
+ * out[0..3] = S_xixi, S_xieta, S_etaxi, S_etaeta (unscaled by 1 / (8 pi mu)). The same terms as
+ * hydro_blakelet with the components (1, 3) only. */
+static void blakelet_planar(double X, double eta, double h, double e2, double out[4])
+{
+    double r1 = eta - h, Z = eta + h, X2 = X * X;
+    double r2 = X2 + r1 * r1, R2 = X2 + Z * Z;
+    double dr = r2 + e2, dR = R2 + e2;
+    double A = 1.0 / (dr * sqrt(dr)), B = 1.0 / (dR * sqrt(dR)), C = B / dR;
+    double h2 = h * h, he2 = h * e2, Z2 = Z * Z;
+    double common01 = X * (r1 * A - Z * B);
+    out[0] = (r2 + 2.0 * e2 + X2) * A - (R2 + 2.0 * e2 + X2) * B - 6.0 * h2 * e2 * C +
+             2.0 * h2 * (B - 3.0 * X2 * C) + 2.0 * h * Z * (3.0 * X2 * C - B) + 6.0 * he2 * Z * C;
+    out[1] = common01 + 6.0 * h2 * X * Z * C - 6.0 * h * Z2 * X * C + 2.0 * h * X * B;
+    out[2] = common01 - 6.0 * h2 * X * Z * C + 6.0 * h * Z2 * X * C +
+             2.0 * h * X * (R2 + 4.0 * e2) * C - 6.0 * he2 * X * C;
+    out[3] = (r2 + 2.0 * e2 + r1 * r1) * A - (R2 + 2.0 * e2 + Z2) * B + 6.0 * h2 * e2 * C -
+             2.0 * h2 * B + 6.0 * h2 * Z2 * C +
+             2.0 * h * Z * (2.0 * B - 3.0 * Z2 * C - (R2 + 4.0 * e2) * C);
+}
+
 void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const double *d, int q,
                           double eps, double mu, double *G)
 {
     size_t n = 2 * M, nq = (size_t)(q > 0 ? q : 1);
-    double Q[9], iq2 = 1.0 / (double)(nq * nq);
+    double e2 = eps * eps, scale = 1.0 / (8.0 * HYDRO_PI * mu * (double)(nq * nq));
     int wall = w && w->on;
-    if (wall)
-        wall_frame(w, Q);
-        /* lower triangle of blocks (a >= b), mirrored: the kernel's symmetry makes G symmetric */
-#pragma omp parallel for if (M > 24) schedule(dynamic, 4)
+    /* wall frame in the plane: tangent tw, normal nw (the normal's out-of-plane part is ignored:
+     * it must be 0) */
+    double nw[2] = { 1.0, 0.0 }, tw[2] = { 0.0, 1.0 }, p0[2] = { 0.0, 0.0 };
+    if (wall) {
+        double l = hypot(w->n[0], w->n[1]);
+        nw[0] = w->n[0] / l;
+        nw[1] = w->n[1] / l;
+        tw[0] = -nw[1];
+        tw[1] = nw[0];
+        p0[0] = w->p[0];
+        p0[1] = w->p[1];
+    }
+    /* lower triangle of blocks (a >= b), mirrored: the kernel's symmetry makes G symmetric */
+#pragma omp parallel for if (M > 64) schedule(dynamic, 4)
     for (size_t b = 0; b < M; b++) {
+        /* cell b in the wall frame (or as is): centre and vector */
+        double cb[2] = { c[2 * b], c[2 * b + 1] }, db[2] = { d[2 * b], d[2 * b + 1] };
+        if (wall) {
+            double x = cb[0] - p0[0], y = cb[1] - p0[1];
+            cb[0] = x * tw[0] + y * tw[1];
+            cb[1] = x * nw[0] + y * nw[1];
+            double dx = db[0], dy = db[1];
+            db[0] = dx * tw[0] + dy * tw[1];
+            db[1] = dx * nw[0] + dy * nw[1];
+        }
         for (size_t a = b; a < M; a++) {
+            double ca[2] = { c[2 * a], c[2 * a + 1] }, da[2] = { d[2 * a], d[2 * a + 1] };
+            if (wall) {
+                double x = ca[0] - p0[0], y = ca[1] - p0[1];
+                ca[0] = x * tw[0] + y * tw[1];
+                ca[1] = x * nw[0] + y * nw[1];
+                double dx = da[0], dy = da[1];
+                da[0] = dx * tw[0] + dy * tw[1];
+                da[1] = dx * nw[0] + dy * nw[1];
+            }
             double acc[4] = { 0.0, 0.0, 0.0, 0.0 };
             for (size_t t = 0; t < nq; t++) {
                 double ft = ((double)t + 0.5) / (double)nq - 0.5;
-                double xa[3] = { c[2 * a] + ft * d[2 * a], c[2 * a + 1] + ft * d[2 * a + 1], 0.0 };
+                double xa0 = ca[0] + ft * da[0], xa1 = ca[1] + ft * da[1];
                 for (size_t s = 0; s < nq; s++) {
-                    double fs = ((double)s + 0.5) / (double)nq - 0.5, S[9];
-                    double yb[3] = { c[2 * b] + fs * d[2 * b], c[2 * b + 1] + fs * d[2 * b + 1],
-                                     0.0 };
+                    double fs = ((double)s + 0.5) / (double)nq - 0.5;
+                    double yb0 = cb[0] + fs * db[0], yb1 = cb[1] + fs * db[1];
                     if (wall) {
-                        wall_kernel_q(w, Q, xa, yb, eps, mu, S);
+                        double o[4];
+                        blakelet_planar(xa0 - yb0, xa1, yb1, e2, o);
+                        acc[0] += o[0];
+                        acc[1] += o[1];
+                        acc[2] += o[2];
+                        acc[3] += o[3];
                     } else {
-                        double r[3] = { xa[0] - yb[0], xa[1] - yb[1], 0.0 };
-                        hydro_stokeslet(r, eps, mu, S);
+                        double r0 = xa0 - yb0, r1 = xa1 - yb1, r2 = r0 * r0 + r1 * r1;
+                        double dd = r2 + e2, ic = 1.0 / (dd * sqrt(dd)), iso = (r2 + 2.0 * e2) * ic;
+                        acc[0] += iso + r0 * r0 * ic;
+                        acc[1] += r0 * r1 * ic;
+                        acc[3] += iso + r1 * r1 * ic;
                     }
-                    acc[0] += S[0];
-                    acc[1] += S[1];
-                    acc[2] += S[3];
-                    acc[3] += S[4];
                 }
+            }
+            if (!wall) {
+                acc[2] = acc[1];
+            } else {
+                /* back to the plane's axes: S = Q S_local Q^T, Q = [tw nw] */
+                double T[4], Qm[4] = { tw[0], nw[0], tw[1], nw[1] }; /* Qm[2 i + k] = Q_ik */
+                for (int i = 0; i < 2; i++)
+                    for (int j = 0; j < 2; j++)
+                        T[2 * i + j] = Qm[2 * i] * acc[j] + Qm[2 * i + 1] * acc[2 + j];
+                for (int i = 0; i < 2; i++)
+                    for (int j = 0; j < 2; j++)
+                        acc[2 * i + j] = T[2 * i] * Qm[2 * j] + T[2 * i + 1] * Qm[2 * j + 1];
             }
             for (int i = 0; i < 2; i++)
                 for (int j = 0; j < 2; j++) {
-                    double v = acc[2 * i + j] * iq2;
+                    double v = acc[2 * i + j] * scale;
                     G[(2 * a + (size_t)i) + (2 * b + (size_t)j) * n] = v;
                     G[(2 * b + (size_t)j) + (2 * a + (size_t)i) * n] = v;
                 }

@@ -22,6 +22,8 @@
 #ifndef CILIUM_HYDRO_H
 #define CILIUM_HYDRO_H
 
+#include "fil.h"
+
 #include <stddef.h>
 
 typedef enum {
@@ -81,5 +83,56 @@ void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const 
 /* Resistance problem: G [n x n] (overwritten by its Cholesky factor) symmetrised then factored;
  * the nrhs columns of u [n x nrhs] (column-major) are replaced by the forces G^-1 u. */
 hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u);
+
+/* ---- the N-link filament in Stokeslet drag (hydro_fil.c) ----
+ *
+ * The filament of fil.h (base at the origin, planar, the same joints, modes and moment laws)
+ * with the drag of regularised Stokeslets instead of resistive-force theory: link k is cut
+ * into n_k straight cells, each carrying a constant force density; the Galerkin mobility G of
+ * the cells (hydro_mobility_cells) maps cell forces to cell mean velocities, exact for rigid
+ * cells. The velocities are linear in the rates qdot = (dtheta0, dalpha): u = A qdot, A [2M x N]
+ * (column 0: rotation about x_0; column i + 1: rotation of the links beyond joint i about
+ * x_{i+1}). The resistance R = A^T G^-1 A [N x N] is symmetric positive definite; the
+ * generalised drag forces are -R qdot, and the balance of joint i (its distal drag torque about
+ * x_{i+1} equals m_i) is row i + 1. Free joints: R_FF dalpha_F = -(m_F + R_F0 dtheta0); locked
+ * joints (events) take dalpha = 0 and carry the constraint moment. Reactions: F_pin = sum of
+ * cell forces on the fluid, M_act = (R qdot)_0, D = qdot^T R qdot >= 0; the power balance
+ * M_act dtheta0 = D + sum m_i dalpha_i holds exactly. Dense: O(M^2 q^2) kernel evaluations and
+ * O(M^3) for the Cholesky factor per solve. */
+
+typedef struct {
+    int on;         /* 0: resistive-force theory (fil_solve); the skip bit */
+    double eps;     /* regularisation (length, > 0) */
+    double mu;      /* viscosity (> 0) */
+    int resolution; /* cells per link (0: auto, max(1, round(h_k / eps))) */
+    int quadrature; /* sub-points per cell (0: auto, max(2, ceil(4 cell length / eps))) */
+    double contact; /* a cell farther than this from the base (along the filament) that comes
+                     * closer than this to the wall is a contact (stops the solve) */
+    hydro_wall wall;
+} hydro_fluid;
+
+/* Failure details of a filament solve. */
+typedef struct {
+    hydro_status status;
+    size_t link;   /* HYDRO_ERR_CONTACT: the link that met the wall */
+    double height; /* ... its cell's height above the wall */
+} hydro_fil_info;
+
+/* Total cells M of the filament (cells [N] per link if not NULL) and the sub-points q. */
+size_t hydro_fil_cells(const fil_model *m, const hydro_fluid *hf, size_t *cells, int *q);
+
+/* Doubles of workspace hydro_fil_solve and hydro_fil_resistance need. */
+size_t hydro_fil_work_size(const fil_model *m, const hydro_fluid *hf);
+
+/* The balances (as fil_solve, same fil_out; out->D always computed). On failure (contact, not
+ * positive definite) the outputs are zero (never NaN) and info says why. */
+hydro_status hydro_fil_solve(const fil_model *m, const hydro_fluid *hf, double theta0,
+                             double dtheta0, const double *alpha, const unsigned char *mode,
+                             double *work, fil_out *out, hydro_fil_info *info);
+
+/* The resistance R [N x N] (column-major) at the geometry (theta0, alpha). */
+hydro_status hydro_fil_resistance(const fil_model *m, const hydro_fluid *hf, double theta0,
+                                  const double *alpha, double *work, double *R,
+                                  hydro_fil_info *info);
 
 #endif

@@ -55,6 +55,8 @@ struct sim_data {
     double zeno_t;
     long zeno_count;
     char err[320];
+    double *hwork;  /* hydro_fil_work_size doubles when m->hydro.on */
+    char hmsg[200]; /* why a Stokeslet solve failed (contact, not definite) */
 };
 
 int sim_model_init(sim_model *m, size_t n_links)
@@ -137,11 +139,29 @@ static double *scatter(sim_data *d, N_Vector y)
     return d->alpha_tmp;
 }
 
-static void solve_at(sim_data *d, double t, const double *alpha, fil_out *out)
+/* Returns 0, or -1 when the Stokeslet solve failed (d->hmsg says why; out is zero). */
+static int solve_at(sim_data *d, double t, const double *alpha, fil_out *out)
 {
     double th, dth;
     base_at(d, t, &th, &dth);
-    fil_solve(&d->m->fil, th, dth, alpha, events_on(d) ? d->mode : NULL, d->work, out);
+    if (!d->m->hydro.on) {
+        fil_solve(&d->m->fil, th, dth, alpha, events_on(d) ? d->mode : NULL, d->work, out);
+        return 0;
+    }
+    hydro_fil_info hi;
+    if (hydro_fil_solve(&d->m->fil, &d->m->hydro, th, dth, alpha, events_on(d) ? d->mode : NULL,
+                        d->hwork, out, &hi) == HYDRO_OK) {
+        d->hmsg[0] = 0;
+        return 0;
+    }
+    if (hi.status == HYDRO_ERR_CONTACT)
+        snprintf(d->hmsg, sizeof d->hmsg,
+                 "contact: link %zu of the filament reached the wall (height %.3g) at t = %.10g",
+                 hi.link, hi.height, t);
+    else
+        snprintf(d->hmsg, sizeof d->hmsg,
+                 "stokeslets: the mobility is not positive definite at t = %.10g", t);
+    return -1;
 }
 
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
@@ -149,7 +169,8 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
     sim_data *d = ud;
     double *a = scatter(d, y), *yd = N_VGetArrayPointer(ydot);
     fil_out out = { d->dalpha, NULL, NULL, { 0, 0 }, 0, 0, 0, 0 };
-    solve_at(d, t, a, &out);
+    if (solve_at(d, t, a, &out))
+        return -1; /* contact or a singular mobility: stop (hmsg says why and when) */
     if (d->n_free == 0)
         yd[0] = 0.0; /* dummy component while every joint is locked */
     for (size_t k = 0; k < d->n_free; k++)
@@ -170,7 +191,8 @@ static int groot(sunrealtype t, N_Vector y, sunrealtype *g, void *ud)
         need_lambda |= d->root_kind[r] == ROOT_LOCKED;
     if (need_lambda) {
         fil_out out = { d->dalpha, NULL, d->lambda, { 0, 0 }, 0, 0, 0, 0 };
-        solve_at(d, t, a, &out);
+        if (solve_at(d, t, a, &out))
+            return -1;
     }
     for (int r = 0; r < d->n_roots; r++) {
         size_t j = d->root_joint[r];
@@ -356,6 +378,8 @@ static sim_status cv_setup(sim_data *d)
         flag |= CVodeSStolerances(d->cv, m->rtol, m->atol);
         flag |= CVodeSetUserData(d->cv, d);
         sim_linsol ls = m->linsol;
+        if (ls == SIM_LINSOL_AUTO && m->hydro.on)
+            ls = SIM_LINSOL_DENSE; /* the elastic solver's Newton matrix is RFT's */
         if (ls == SIM_LINSOL_AUTO)
             ls = n < SIM_LINSOL_AUTO_N ? SIM_LINSOL_DENSE : SIM_LINSOL_ELASTIC;
         if (ls == SIM_LINSOL_ELASTIC) {
@@ -470,7 +494,15 @@ sim_data *sim_data_new(const sim_model *m)
     unsigned char *cp = (unsigned char *)(ip + 3 * nr);
     d->mode = cp;
     d->just = cp + nj;
+    if (m->hydro.on) {
+        d->hwork = malloc(hydro_fil_work_size(&m->fil, &m->hydro) * sizeof(double));
+        if (!d->hwork) {
+            free(p);
+            return NULL;
+        }
+    }
     if (SUNContext_Create(NULL, &d->ctx) != 0) {
+        free(d->hwork);
         free(p);
         return NULL;
     }
@@ -483,6 +515,7 @@ void sim_data_free(sim_data *d)
         return;
     cv_destroy(d);
     SUNContext_Free(&d->ctx);
+    free(d->hwork);
     free(d);
 }
 
@@ -492,6 +525,7 @@ sim_status sim_reset(sim_data *d, double t0, const double *alpha)
     cv_destroy(d);
     memset(&d->acc, 0, sizeof d->acc);
     d->err[0] = 0;
+    d->hmsg[0] = 0;
     d->t = t0;
     d->measured = 0;
     d->zeno_t = t0;
@@ -595,6 +629,10 @@ sim_status sim_step2(sim_data *d, double t_next)
             if (st != SIM_OK)
                 return st;
             continue;
+        }
+        if (flag < 0 && d->hmsg[0]) {
+            snprintf(d->err, sizeof d->err, "%s", d->hmsg);
+            return SIM_ERR_SOLVER;
         }
         if (flag < 0) {
             char reason[200];

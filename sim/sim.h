@@ -21,6 +21,7 @@
 #define CILIUM_SIM_H
 
 #include "fil.h"
+#include "hydro.h"
 
 #include <stddef.h>
 
@@ -54,6 +55,7 @@ typedef struct {
 
 typedef struct {
     fil_model fil;     /* the filament; fil.h, fil.c_n, fil.c_t point at the arrays below */
+    hydro_fluid hydro; /* regularised-Stokeslet drag when hydro.on (else RFT: c_n, c_t) */
     double *h;         /* [N] link lengths, owned (sim_model_init) */
     double *c_n, *c_t; /* [N] drag coefficients, owned */
     sim_drive drive;

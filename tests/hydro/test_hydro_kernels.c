@@ -176,8 +176,57 @@ static void test_blake_flux(void)
     CHECK(fabs(Qc / exact - 1.0) > 1e-8);
 }
 
+/* The cells' planar fast path against sums of the general 3-D kernel (rotated wall frame). */
+static void test_cells_vs_general(void)
+{
+    enum { M = 5, Q = 3 };
+    double c[2 * M], d[2 * M], G[4 * M * M];
+    unsigned seed = 5;
+    for (int k = 0; k < M; k++) {
+        c[2 * k] = 0.5 * rnd(&seed);
+        c[2 * k + 1] = 0.6 + 0.3 * rnd(&seed);
+        d[2 * k] = 0.1 * rnd(&seed);
+        d[2 * k + 1] = 0.1 * rnd(&seed);
+    }
+    hydro_wall w;
+    const double p[3] = { 0.1, -0.2, 0.0 }, n[3] = { 0.4, 0.9, 0.0 };
+    hydro_wall_plane(&w, p, n);
+    for (int wall = 0; wall < 2; wall++) {
+        const hydro_wall *wp = wall ? &w : NULL;
+        hydro_mobility_cells(wp, M, c, d, Q, 0.07, 1.3, G);
+        double worst = 0.0, scale = 0.0;
+        for (int a = 0; a < M; a++)
+            for (int b = 0; b < M; b++) {
+                double acc[4] = { 0, 0, 0, 0 };
+                for (int t = 0; t < Q; t++)
+                    for (int s = 0; s < Q; s++) {
+                        double ft = (t + 0.5) / Q - 0.5, fs = (s + 0.5) / Q - 0.5, S[9];
+                        double x[3] = { c[2 * a] + ft * d[2 * a], c[2 * a + 1] + ft * d[2 * a + 1],
+                                        0.0 };
+                        double y[3] = { c[2 * b] + fs * d[2 * b], c[2 * b + 1] + fs * d[2 * b + 1],
+                                        0.0 };
+                        hydro_kernel(wp, x, y, 0.07, 1.3, S);
+                        acc[0] += S[0] / (Q * Q);
+                        acc[1] += S[1] / (Q * Q);
+                        acc[2] += S[3] / (Q * Q);
+                        acc[3] += S[4] / (Q * Q);
+                    }
+                for (int i = 0; i < 2; i++)
+                    for (int j = 0; j < 2; j++) {
+                        double g = G[(2 * a + i) + (2 * b + j) * 2 * M];
+                        worst = fmax(worst, fabs(g - acc[2 * i + j]));
+                        scale = fmax(scale, fabs(acc[2 * i + j]));
+                    }
+            }
+        printf("cells (wall %d): planar path vs 3-D kernel sums: max diff %.2g of %.2g\n", wall,
+               worst, scale);
+        CHECK(worst <= 1e-13 * scale);
+    }
+}
+
 int main(void)
 {
+    test_cells_vs_general();
     test_wall_no_slip();
     test_solenoidal_symmetric();
     test_blake_flux();

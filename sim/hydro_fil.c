@@ -1,0 +1,241 @@
+/* hydro_fil.c: the N-link filament in regularised-Stokeslet drag (see hydro.h; docs/hydro.md
+ * section 2). A separate dense path beside fil_solve's O(N) recursion, which it leaves alone. */
+#include "hydro.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+static size_t link_cells(const fil_model *m, const hydro_fluid *hf, size_t k)
+{
+    if (hf->resolution > 0)
+        return (size_t)hf->resolution;
+    double n = floor(m->h[k] / hf->eps + 0.5);
+    return n < 1.0 ? 1 : (n > 100000.0 ? 100000 : (size_t)n);
+}
+
+size_t hydro_fil_cells(const fil_model *m, const hydro_fluid *hf, size_t *cells, int *q)
+{
+    size_t M = 0;
+    double qmax = 2.0;
+    for (size_t k = 0; k < m->n_links; k++) {
+        size_t n = link_cells(m, hf, k);
+        if (cells)
+            cells[k] = n;
+        M += n;
+        double qk = ceil(4.0 * m->h[k] / ((double)n * hf->eps));
+        if (qk > qmax)
+            qmax = qk;
+    }
+    if (q)
+        *q = hf->quadrature > 0 ? hf->quadrature : (qmax > 64.0 ? 64 : (int)qmax);
+    return M;
+}
+
+/* Workspace (doubles): cell centres and vectors [4M], arclength of the centres [M], link of
+ * each cell [M], G [4M^2], A and X [2 x 2M N], R [N^2], R_FF [N^2], rates and right-hand side
+ * [2N], joint positions [2(N+1)], free-joint map [N]. */
+size_t hydro_fil_work_size(const fil_model *m, const hydro_fluid *hf)
+{
+    size_t N = m->n_links, M = hydro_fil_cells(m, hf, NULL, NULL);
+    return 6 * M + 4 * M * M + 4 * M * N + 2 * N * N + 3 * N + 2 * (N + 1) + 8;
+}
+
+typedef struct {
+    size_t N, M, n;
+    double *c, *d, *s, *lk, *G, *A, *X, *R, *RF, *qd, *rhs, *px, *py, *fi;
+} layout;
+
+static void lay(const fil_model *m, const hydro_fluid *hf, double *w, layout *L)
+{
+    L->N = m->n_links;
+    L->M = hydro_fil_cells(m, hf, NULL, NULL);
+    L->n = 2 * L->M;
+    size_t N = L->N, M = L->M;
+    L->c = w;
+    L->d = L->c + 2 * M;
+    L->s = L->d + 2 * M;
+    L->lk = L->s + M;
+    L->G = L->lk + M;
+    L->A = L->G + 4 * M * M;
+    L->X = L->A + 2 * M * N;
+    L->R = L->X + 2 * M * N;
+    L->RF = L->R + N * N;
+    L->qd = L->RF + N * N;
+    L->rhs = L->qd + N;
+    L->fi = L->rhs + N;
+    L->px = L->fi + N;
+    L->py = L->px + N + 1;
+}
+
+/* Cells, contact check, G factored, A, X = G^-1 A, R = A^T X. */
+static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double theta0,
+                             const double *alpha, const layout *L, hydro_fil_info *info)
+{
+    size_t N = L->N, M = L->M, n = L->n;
+    int q;
+    hydro_fil_cells(m, hf, NULL, &q);
+    fil_positions(m, theta0, alpha, L->px, L->py);
+    size_t p = 0;
+    double th = theta0, s0 = 0.0;
+    for (size_t k = 0; k < N; k++) {
+        size_t nk = link_cells(m, hf, k);
+        double c = cos(th), sn = sin(th), dl = m->h[k] / (double)nk;
+        for (size_t j = 0; j < nk; j++, p++) {
+            double sj = ((double)j + 0.5) * dl;
+            L->c[2 * p] = L->px[k] + sj * c;
+            L->c[2 * p + 1] = L->py[k] + sj * sn;
+            L->d[2 * p] = dl * c;
+            L->d[2 * p + 1] = dl * sn;
+            L->s[p] = s0 + sj;
+            L->lk[p] = (double)k;
+            if (hf->wall.on) {
+                double x3[3] = { L->c[2 * p], L->c[2 * p + 1], 0.0 };
+                double hgt = hydro_wall_height(&hf->wall, x3);
+                if (!(hgt > 0.0) || (L->s[p] > hf->contact && hgt < hf->contact)) {
+                    info->status = HYDRO_ERR_CONTACT;
+                    info->link = k;
+                    info->height = hgt;
+                    return HYDRO_ERR_CONTACT;
+                }
+            }
+        }
+        s0 += m->h[k];
+        if (k + 1 < N)
+            th += alpha[k];
+    }
+    hydro_mobility_cells(&hf->wall, M, L->c, L->d, q, hf->eps, hf->mu, L->G);
+    /* A: the velocity of each cell centre per unit rate */
+    memset(L->A, 0, n * N * sizeof(double));
+    for (p = 0; p < M; p++) {
+        size_t k = (size_t)L->lk[p];
+        for (size_t col = 0; col <= k && col < N; col++) {
+            /* column 0: about x_0; column i + 1 (joint i, i < k): about x_{i+1} */
+            double rx = L->c[2 * p] - L->px[col], ry = L->c[2 * p + 1] - L->py[col];
+            L->A[2 * p + col * n] = -ry;
+            L->A[2 * p + 1 + col * n] = rx;
+        }
+    }
+    memcpy(L->X, L->A, n * N * sizeof(double));
+    hydro_status st = hydro_solve_forces(n, L->G, N, L->X);
+    if (st != HYDRO_OK) {
+        info->status = st;
+        return st;
+    }
+    for (size_t j = 0; j < N; j++)
+        for (size_t i = 0; i <= j; i++) {
+            double v = 0.0;
+            const double *ai = L->A + i * n, *xj = L->X + j * n;
+            for (size_t r = 0; r < n; r++)
+                v += ai[r] * xj[r];
+            L->R[i + j * N] = v;
+        }
+    for (size_t j = 0; j < N; j++)
+        for (size_t i = j + 1; i < N; i++)
+            L->R[i + j * N] = L->R[j + i * N];
+    return HYDRO_OK;
+}
+
+hydro_status hydro_fil_resistance(const fil_model *m, const hydro_fluid *hf, double theta0,
+                                  const double *alpha, double *work, double *R,
+                                  hydro_fil_info *info)
+{
+    layout L;
+    lay(m, hf, work, &L);
+    info->status = HYDRO_OK;
+    hydro_status st = assemble(m, hf, theta0, alpha, &L, info);
+    if (st == HYDRO_OK)
+        memcpy(R, L.R, L.N * L.N * sizeof(double));
+    return st;
+}
+
+static void zero_out(size_t nj, fil_out *out)
+{
+    for (size_t i = 0; i < nj; i++) {
+        out->dalpha[i] = 0.0;
+        if (out->moment)
+            out->moment[i] = 0.0;
+        if (out->lambda)
+            out->lambda[i] = 0.0;
+    }
+    out->F_pin[0] = out->F_pin[1] = 0.0;
+    out->M_act = out->D = out->P_el = 0.0;
+}
+
+hydro_status hydro_fil_solve(const fil_model *m, const hydro_fluid *hf, double theta0,
+                             double dtheta0, const double *alpha, const unsigned char *mode,
+                             double *work, fil_out *out, hydro_fil_info *info)
+{
+    layout L;
+    lay(m, hf, work, &L);
+    size_t N = L.N, nj = N - 1, n = L.n;
+    int events = m->limits == FIL_LIMITS_EVENTS && mode != NULL;
+    info->status = HYDRO_OK;
+    hydro_status st = assemble(m, hf, theta0, alpha, &L, info);
+    if (st != HYDRO_OK) {
+        zero_out(nj, out);
+        return st;
+    }
+    /* free joints: R_FF x = -(m_F + R_F0 dtheta0) */
+    size_t nf = 0;
+    for (size_t i = 0; i < nj; i++)
+        if (!(events && mode[i] != FIL_FREE))
+            L.fi[nf++] = (double)i;
+    for (size_t a = 0; a < nf; a++) {
+        size_t ia = (size_t)L.fi[a] + 1;
+        L.rhs[a] = -(fil_joint_moment(m, ia - 1, alpha[ia - 1]) + L.R[ia] * dtheta0);
+        for (size_t b = 0; b < nf; b++)
+            L.RF[a + b * nf] = L.R[ia + ((size_t)L.fi[b] + 1) * N];
+    }
+    if (nf) {
+        lapack_int nn = (lapack_int)nf;
+        if (LAPACKE_dposv(LAPACK_COL_MAJOR, 'L', nn, 1, L.RF, nn, L.rhs, nn) != 0) {
+            info->status = HYDRO_ERR_NOT_SPD;
+            zero_out(nj, out);
+            return HYDRO_ERR_NOT_SPD;
+        }
+    }
+    for (size_t i = 0; i < N; i++)
+        L.qd[i] = 0.0;
+    L.qd[0] = dtheta0;
+    for (size_t a = 0; a < nf; a++)
+        L.qd[(size_t)L.fi[a] + 1] = L.rhs[a];
+    /* generalised forces -R qdot; reactions, moments, dissipation */
+    double D = 0.0, P = 0.0;
+    for (size_t i = 0; i < N; i++) {
+        double Rq = 0.0;
+        for (size_t j = 0; j < N; j++)
+            Rq += L.R[i + j * N] * L.qd[j];
+        D += L.qd[i] * Rq;
+        if (i == 0) {
+            out->M_act = Rq;
+            continue;
+        }
+        size_t jt = i - 1;
+        double mel = fil_joint_moment(m, jt, alpha[jt]);
+        int locked = events && mode[jt] != FIL_FREE;
+        double mom = locked ? -Rq : mel;
+        out->dalpha[jt] = L.qd[i];
+        if (out->moment)
+            out->moment[jt] = mom;
+        if (out->lambda)
+            out->lambda[jt] = locked ? -Rq - mel : 0.0;
+        P += mom * L.qd[i];
+    }
+    double fx = 0.0, fy = 0.0;
+    for (size_t j = 0; j < N; j++) {
+        const double *xj = L.X + j * n;
+        double sx = 0.0, sy = 0.0;
+        for (size_t p = 0; p < L.M; p++) {
+            sx += xj[2 * p];
+            sy += xj[2 * p + 1];
+        }
+        fx += sx * L.qd[j];
+        fy += sy * L.qd[j];
+    }
+    out->F_pin[0] = fx;
+    out->F_pin[1] = fy;
+    out->D = D;
+    out->P_el = P;
+    return HYDRO_OK;
+}
