@@ -70,6 +70,13 @@ static const char *const known_links[] = { "units",
                                            "fluid.viscosity",
                                            "fluid.coefficients",
                                            "fluid.density",
+                                           "fluid.model",
+                                           "fluid.resolution",
+                                           "fluid.regularisation",
+                                           "fluid.quadrature",
+                                           "fluid.wall",
+                                           "fluid.wall.point",
+                                           "fluid.wall.normal",
                                            "actuation",
                                            "actuation.profile",
                                            "actuation.amplitude",
@@ -341,7 +348,95 @@ static const char *const law_names[] = { "uniform", "tanh-secant", "tanh-tangent
 static const char *const method_names[] = { "events", "penalty", NULL };
 static const char *const coef_names[] = { "slender", "ratio", NULL };
 static const char *const profile_names[] = { "sine", NULL };
+static const char *const fluid_model_names[] = { "rft", "stokeslets", NULL };
 static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
+
+/* A 2-vector [x, y] of finite numbers at path. */
+static int get_vec2(vctx *v, const cJSON *t, const char *path, double out[2])
+{
+    const cJSON *a = get_path(t, path);
+    if (!a)
+        return fail(v, path, "missing");
+    if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != 2 || !cJSON_IsNumber(a->child) ||
+        !cJSON_IsNumber(a->child->next))
+        return fail(v, path, "must be [x, y] (two numbers)");
+    out[0] = a->child->valuedouble;
+    out[1] = a->child->next->valuedouble;
+    if (!isfinite(out[0]) || !isfinite(out[1]))
+        return fail(v, path, "must be finite");
+    return 0;
+}
+
+/* fluid.model and the Stokeslet keys (docs/hydro.md section 3): the keys only with
+ * "stokeslets"; the base (at the origin) and the straight rest shape on the fluid side. */
+static int validate_stokeslets(vctx *v, const cJSON *t, int si)
+{
+    int k = 0;
+    double x, L = 0.0;
+    long n;
+    if (get_path(t, "fluid.model") && get_str(v, t, "fluid.model", fluid_model_names, &k))
+        return -1;
+    static const char *const only[] = { "fluid.resolution", "fluid.regularisation",
+                                        "fluid.quadrature", "fluid.wall", NULL };
+    if (k == 1 && !strcmp(get_path(t, "model")->valuestring, "beam"))
+        return fail(v, "fluid.model", "\"stokeslets\" is for model \"links\" only");
+    if (k == 0) {
+        for (int i = 0; only[i]; i++)
+            if (get_path(t, only[i]))
+                return fail(v, only[i], "only for fluid.model \"stokeslets\"");
+        return 0;
+    }
+    const cJSON *ll = get_path(t, "filament.link_lengths");
+    if (ll)
+        for (const cJSON *e = ll->child; e; e = e->next)
+            L += e->valuedouble;
+    else
+        L = get_path(t, "filament.length")->valuedouble;
+    double a = L / 100.0;
+    if (get_path(t, "filament.radius") && get_pos(v, t, "filament.radius", &a))
+        return -1;
+    if (!si && !(a < L))
+        return fail(v, "filament.radius", "must be < the filament's length (got %g)", a);
+    if (get_path(t, "fluid.resolution")) {
+        long links = ll ? cJSON_GetArraySize(ll) : (long)get_path(t, "filament.links")->valuedouble;
+        if (get_int(v, t, "fluid.resolution", 1, 100000, &n))
+            return -1;
+        if (n * links > 4000)
+            return fail(v, "fluid.resolution",
+                        "at most 4000 cells in all (got %ld per link x %ld links)", n, links);
+    }
+    if (get_path(t, "fluid.quadrature") && get_int(v, t, "fluid.quadrature", 1, 64, &n))
+        return -1;
+    if (get_path(t, "fluid.regularisation")) {
+        if (get_pos(v, t, "fluid.regularisation", &x))
+            return -1;
+        if (x > L)
+            return fail(v, "fluid.regularisation", "must be <= the filament's length %g (got %g)",
+                        L, x);
+    }
+    const cJSON *w = get_path(t, "fluid.wall");
+    if (!w || (cJSON_IsString(w) && !strcmp(w->valuestring, "none")))
+        return 0;
+    if (!cJSON_IsObject(w))
+        return fail(v, "fluid.wall", "must be \"none\" or {\"point\": [x, y], \"normal\": [x, y]}");
+    double p[2], nr[2];
+    if (get_vec2(v, t, "fluid.wall.point", p) || get_vec2(v, t, "fluid.wall.normal", nr))
+        return -1;
+    double ln = hypot(nr[0], nr[1]);
+    if (!(ln > 0.0))
+        return fail(v, "fluid.wall.normal", "must not be zero");
+    double hb = -(p[0] * nr[0] + p[1] * nr[1]) / ln;
+    if (hb < 0.0)
+        return fail(v, "fluid.wall", "the base (0, 0) lies beyond the wall (height %g)", hb);
+    /* the straight filament at t = 0 (angle centre + A sin(phase)) */
+    double c0 = get_path(t, "actuation.centre")->valuedouble;
+    double A = get_path(t, "actuation.amplitude")->valuedouble;
+    double ph = get_path(t, "actuation.phase")->valuedouble, th = c0 + A * sin(ph);
+    double tip = hb + L * (cos(th) * nr[0] + sin(th) * nr[1]) / ln;
+    if (tip < 0.0)
+        return fail(v, "fluid.wall", "the filament at rest crosses the wall (tip height %g)", tip);
+    return 0;
+}
 
 int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err, size_t errlen)
 {
@@ -440,6 +535,8 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
             return -1;
     }
     if (get_path(t, "fluid.density") && get_pos(V, t, "fluid.density", &x))
+        return -1;
+    if (validate_stokeslets(V, t, info->si))
         return -1;
 
     /* actuation */
@@ -663,6 +760,31 @@ int scene_build(const cJSON *t, sim_model *m, scene_info *info)
         } else {
             m->c_n[k] = num(t, "fluid.c_n", 1.0);
             m->c_t[k] = m->c_n[k] / ratio;
+        }
+    }
+
+    /* Stokeslet drag (docs/hydro.md section 3): eps = radius by default; in dimensionless units
+     * mu makes slender-body C_N of the whole filament equal fluid.c_n */
+    if (!strcmp(str(t, "fluid.model", "rft"), "stokeslets")) {
+        double Ltot = 0.0;
+        for (k = 0; k < N; k++)
+            Ltot += m->h[k];
+        double a = num(t, "filament.radius", Ltot / 100.0);
+        hydro_fluid *hf = &m->hydro;
+        hf->on = 1;
+        hf->eps = num(t, "fluid.regularisation", a);
+        hf->mu = info->si
+                     ? num(t, "fluid.viscosity", 1.0)
+                     : num(t, "fluid.c_n", 1.0) * (log(2.0 * Ltot / a) + 0.5) / (4.0 * SCENE_PI);
+        hf->resolution = (int)num(t, "fluid.resolution", 0);
+        hf->quadrature = (int)num(t, "fluid.quadrature", 0);
+        hf->contact = a;
+        if (cJSON_IsObject(get_path(t, "fluid.wall"))) {
+            const cJSON *pp = get_path(t, "fluid.wall.point"),
+                        *nn = get_path(t, "fluid.wall.normal");
+            double p3[3] = { pp->child->valuedouble, pp->child->next->valuedouble, 0.0 };
+            double n3[3] = { nn->child->valuedouble, nn->child->next->valuedouble, 0.0 };
+            hydro_wall_plane(&hf->wall, p3, n3);
         }
     }
 
