@@ -1,5 +1,6 @@
 /* bench_all.c: the one-command simulator benchmark and its comparison (see bench_all.h). */
 #include "bench_all.h"
+#include "bench_hydro.h"
 
 #include "bench_beam.h"
 #include "bench_links.h"
@@ -596,6 +597,8 @@ int bench_suite(int argc, char **argv, bench_set set)
         if (set != BENCH_SET_LINKS)
             target_beam(&s);
     }
+    if (set != BENCH_SET_BEAM)
+        bench_hydro(&s.t, s.out, s.mode == MODE_SMOKE);
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");
     skips(&s, set);

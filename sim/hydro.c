@@ -227,8 +227,14 @@ static void blakelet_planar(double X, double eta, double h, double e2, double ou
 void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const double *d, int q,
                           double eps, double mu, double *G)
 {
-    size_t n = 2 * M, nq = (size_t)(q > 0 ? q : 1);
-    double e2 = eps * eps, scale = 1.0 / (8.0 * HYDRO_PI * mu * (double)(nq * nq));
+    hydro_mobility_cells_far(w, M, c, d, q, 0.0, eps, mu, G);
+}
+
+void hydro_mobility_cells_far(const hydro_wall *w, size_t M, const double *c, const double *d,
+                              int q, double far, double eps, double mu, double *G)
+{
+    size_t n = 2 * M, nq0 = (size_t)(q > 0 ? q : 1);
+    double e2 = eps * eps, far2 = far * far;
     int wall = w && w->on;
     /* wall frame in the plane: tangent tw, normal nw (the normal's out-of-plane part is ignored:
      * it must be 0) */
@@ -266,6 +272,9 @@ void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const 
                 da[1] = dx * nw[0] + dy * nw[1];
             }
             double acc[4] = { 0.0, 0.0, 0.0, 0.0 };
+            double ddx = ca[0] - cb[0], ddy = ca[1] - cb[1];
+            size_t nq = far > 0.0 && a != b && ddx * ddx + ddy * ddy >= far2 ? 1 : nq0;
+            double scale = 1.0 / (8.0 * HYDRO_PI * mu * (double)(nq * nq));
             for (size_t t = 0; t < nq; t++) {
                 double ft = ((double)t + 0.5) / (double)nq - 0.5;
                 double xa0 = ca[0] + ft * da[0], xa1 = ca[1] + ft * da[1];
@@ -318,6 +327,7 @@ hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u)
         for (size_t i = j + 1; i < n; i++)
             G[i + j * n] = 0.5 * (G[i + j * n] + G[j + i * n]);
     lapack_int N = (lapack_int)n, R = (lapack_int)nrhs;
+    LAPACKE_set_nancheck(0); /* the kernels give finite entries; the check costs O(n^2) */
     if (LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'L', N, G, N) != 0)
         return HYDRO_ERR_NOT_SPD;
     if (nrhs && LAPACKE_dpotrs(LAPACK_COL_MAJOR, 'L', N, R, G, N, u, N) != 0)

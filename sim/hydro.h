@@ -80,6 +80,13 @@ void hydro_mobility_planar(const hydro_wall *w, size_t M, const double *x, doubl
 void hydro_mobility_cells(const hydro_wall *w, size_t M, const double *c, const double *d, int q,
                           double eps, double mu, double *G);
 
+/* The same, with pairs of cells whose centres are at least far apart (and never a cell with
+ * itself) taken by the midpoint rule alone (q = 1): for such pairs the kernel is smooth over
+ * both cells, the midpoint's relative error ~ (cell / distance)^2 / 12. far = 0: all pairs
+ * with q (hydro_mobility_cells). */
+void hydro_mobility_cells_far(const hydro_wall *w, size_t M, const double *c, const double *d,
+                              int q, double far, double eps, double mu, double *G);
+
 /* Resistance problem: G [n x n] (overwritten by its Cholesky factor) symmetrised then factored;
  * the nrhs columns of u [n x nrhs] (column-major) are replaced by the forces G^-1 u. */
 hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u);
@@ -105,7 +112,8 @@ typedef struct {
     double eps;     /* regularisation (length, > 0) */
     double mu;      /* viscosity (> 0) */
     int resolution; /* cells per link (0: auto, max(1, round(h_k / eps))) */
-    int quadrature; /* sub-points per cell (0: auto, max(2, ceil(4 cell length / eps))) */
+    int quadrature; /* sub-points per cell (0: auto, max(2, ceil(4 cell length / eps)) for
+                     * pairs of cells closer than 4 (cell length + eps), 1 beyond) */
     double contact; /* a cell farther than this from the base (along the filament) that comes
                      * closer than this to the wall is a contact (stops the solve) */
     hydro_wall wall;

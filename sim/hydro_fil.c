@@ -2,6 +2,7 @@
  * section 2). A separate dense path beside fil_solve's O(N) recursion, which it leaves alone. */
 #include "hydro.h"
 
+#include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
 #include <string.h>
@@ -68,7 +69,7 @@ static void lay(const fil_model *m, const hydro_fluid *hf, double *w, layout *L)
     L->py = L->px + N + 1;
 }
 
-/* Cells, contact check, G factored, A, X = G^-1 A, R = A^T X. */
+/* Cells, contact check, G factored (G = L L^T), A, X = L^-1 A, R = X^T X. */
 static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double theta0,
                              const double *alpha, const layout *L, hydro_fil_info *info)
 {
@@ -104,7 +105,12 @@ static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double t
         if (k + 1 < N)
             th += alpha[k];
     }
-    hydro_mobility_cells(&hf->wall, M, L->c, L->d, q, hf->eps, hf->mu, L->G);
+    /* auto quadrature: the midpoint alone for pairs of cells 4 (cell + eps) apart or more */
+    double far = 0.0;
+    if (hf->quadrature <= 0)
+        for (size_t k = 0; k < N; k++)
+            far = fmax(far, 4.0 * (m->h[k] / (double)link_cells(m, hf, k) + hf->eps));
+    hydro_mobility_cells_far(&hf->wall, M, L->c, L->d, q, far, hf->eps, hf->mu, L->G);
     /* A: the velocity of each cell centre per unit rate */
     memset(L->A, 0, n * N * sizeof(double));
     for (p = 0; p < M; p++) {
@@ -116,22 +122,19 @@ static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double t
             L->A[2 * p + 1 + col * n] = rx;
         }
     }
-    memcpy(L->X, L->A, n * N * sizeof(double));
-    hydro_status st = hydro_solve_forces(n, L->G, N, L->X);
+    /* R = A^T G^-1 A = Y^T Y with Y = L^-1 A (G = L L^T): one triangular solve, one rank-k */
+    hydro_status st = hydro_solve_forces(n, L->G, 0, NULL);
     if (st != HYDRO_OK) {
         info->status = st;
         return st;
     }
+    memcpy(L->X, L->A, n * N * sizeof(double));
+    cblas_dtrsm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, (int)n, (int)N,
+                1.0, L->G, (int)n, L->X, (int)n);
+    cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, (int)N, (int)n, 1.0, L->X, (int)n, 0.0, L->R,
+                (int)N);
     for (size_t j = 0; j < N; j++)
-        for (size_t i = 0; i <= j; i++) {
-            double v = 0.0;
-            const double *ai = L->A + i * n, *xj = L->X + j * n;
-            for (size_t r = 0; r < n; r++)
-                v += ai[r] * xj[r];
-            L->R[i + j * N] = v;
-        }
-    for (size_t j = 0; j < N; j++)
-        for (size_t i = j + 1; i < N; i++)
+        for (size_t i = 0; i < j; i++)
             L->R[i + j * N] = L->R[j + i * N];
     return HYDRO_OK;
 }
@@ -222,16 +225,14 @@ hydro_status hydro_fil_solve(const fil_model *m, const hydro_fluid *hf, double t
             out->lambda[jt] = locked ? -Rq - mel : 0.0;
         P += mom * L.qd[i];
     }
+    /* cell forces f = G^-1 A qdot = L^-T (Y qdot); F_pin = their sum */
+    double *f = L.A; /* A is no longer needed */
+    cblas_dgemv(CblasColMajor, CblasNoTrans, (int)n, (int)N, 1.0, L.X, (int)n, L.qd, 1, 0.0, f, 1);
+    cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, (int)n, L.G, (int)n, f, 1);
     double fx = 0.0, fy = 0.0;
-    for (size_t j = 0; j < N; j++) {
-        const double *xj = L.X + j * n;
-        double sx = 0.0, sy = 0.0;
-        for (size_t p = 0; p < L.M; p++) {
-            sx += xj[2 * p];
-            sy += xj[2 * p + 1];
-        }
-        fx += sx * L.qd[j];
-        fy += sy * L.qd[j];
+    for (size_t p = 0; p < L.M; p++) {
+        fx += f[2 * p];
+        fy += f[2 * p + 1];
     }
     out->F_pin[0] = fx;
     out->F_pin[1] = fy;

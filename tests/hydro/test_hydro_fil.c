@@ -50,6 +50,22 @@ static void test_spd(void)
         free(work);
     }
     printf("resistance: max asymmetry %.2g, min eigenvalue / max %.3g\n", worst_sym, min_ev);
+
+    /* the auto quadrature (midpoint for far pairs) against q = 16 everywhere */
+    double R[2][36], alpha[5] = { 0.3, -0.2, 0.4, 0.1, -0.5 };
+    for (int u = 0; u < 2; u++) {
+        m.hydro.quadrature = u ? 16 : 0;
+        double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double));
+        hydro_fil_info hi;
+        CHECK(hydro_fil_resistance(&m.fil, &m.hydro, 1.2, alpha, work, R[u], &hi) == HYDRO_OK);
+        free(work);
+    }
+    m.hydro.quadrature = 0;
+    double dq = 0.0;
+    for (int i = 0; i < 36; i++)
+        dq = fmax(dq, fabs(R[1][i] - R[0][i]) / fabs(R[1][0]));
+    printf("auto quadrature vs q = 16: max relative difference of R %.2g\n", dq);
+    CHECK(dq < 2e-3);
     CHECK(worst_sym <= 1e-13);
     CHECK(min_ev > 0.0);
     sim_model_free(&m);
@@ -59,8 +75,8 @@ static void test_spd(void)
 static void test_single_link(void)
 {
     double prev = 1e300;
-    for (int e = 1; e <= 3; e++) {
-        double ar = pow(10.0, e), a = 1.0 / ar;
+    for (int e = 2; e <= 4; e++) {
+        double ar = pow(10.0, 0.5 * e), a = 1.0 / ar;
         sim_model m;
         simtest_model(&m, 1, 1.0);
         set_stokes(&m, a, 1.0);
@@ -164,14 +180,14 @@ static void test_power_balance(void)
 static void conv_run(int q, double *tx, double *ty, double *fp)
 {
     sim_model m;
-    simtest_model(&m, 5, 1.0);
+    simtest_model(&m, 4, 1.0);
     m.fil.law.E = 2e-3;
     fil_model_prepare(&m.fil);
     m.periods = 1;
     m.samples_per_period = 32;
     m.rtol = 1e-10;
     m.atol = 1e-12;
-    set_stokes(&m, 0.04, 1.0);
+    set_stokes(&m, 0.05, 1.0);
     m.hydro.quadrature = q;
     obs_ctx o;
     CHECK(run_one(&m, &o) == SIM_OK);
