@@ -35,16 +35,17 @@ size_t hydro_fil_cells(const fil_model *m, const hydro_fluid *hf, size_t *cells,
 
 /* Workspace (doubles): cell centres and vectors [4M], arclength of the centres [M], link of
  * each cell [M], G [4M^2], A and X [2 x 2M N], R [N^2], R_FF [N^2], rates and right-hand side
- * [2N], joint positions [2(N+1)], free-joint map [N]. */
+ * [2N], free-joint map [N], joint positions [2(N+1)], eigenvalues and a vector [2 x 2M]. */
 size_t hydro_fil_work_size(const fil_model *m, const hydro_fluid *hf)
 {
     size_t N = m->n_links, M = hydro_fil_cells(m, hf, NULL, NULL);
-    return 6 * M + 4 * M * M + 4 * M * N + 2 * N * N + 3 * N + 2 * (N + 1) + 8;
+    return 10 * M + 4 * M * M + 4 * M * N + 2 * N * N + 3 * N + 2 * (N + 1) + 8;
 }
 
 typedef struct {
     size_t N, M, n;
-    double *c, *d, *s, *lk, *G, *A, *X, *R, *RF, *qd, *rhs, *px, *py, *fi;
+    double *c, *d, *s, *lk, *G, *A, *X, *R, *RF, *qd, *rhs, *px, *py, *fi, *ev, *y;
+    int eig; /* G held as its eigenvectors (the Cholesky factor failed): X = S V^T A */
 } layout;
 
 static void lay(const fil_model *m, const hydro_fluid *hf, double *w, layout *L)
@@ -67,11 +68,14 @@ static void lay(const fil_model *m, const hydro_fluid *hf, double *w, layout *L)
     L->fi = L->rhs + N;
     L->px = L->fi + N;
     L->py = L->px + N + 1;
+    L->ev = L->py + N + 1;
+    L->y = L->ev + 2 * M;
+    L->eig = 0;
 }
 
 /* Cells, contact check, G factored (G = L L^T), A, X = L^-1 A, R = X^T X. */
 static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double theta0,
-                             const double *alpha, const layout *L, hydro_fil_info *info)
+                             const double *alpha, layout *L, hydro_fil_info *info)
 {
     size_t N = L->N, M = L->M, n = L->n;
     int q;
@@ -123,14 +127,31 @@ static hydro_status assemble(const fil_model *m, const hydro_fluid *hf, double t
         }
     }
     /* R = A^T G^-1 A = Y^T Y with Y = L^-1 A (G = L L^T): one triangular solve, one rank-k */
-    hydro_status st = hydro_solve_forces(n, L->G, 0, NULL);
-    if (st != HYDRO_OK) {
-        info->status = st;
-        return st;
+    if (hydro_solve_forces(n, L->G, 0, NULL) == HYDRO_OK) {
+        memcpy(L->X, L->A, n * N * sizeof(double));
+        cblas_dtrsm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, (int)n,
+                    (int)N, 1.0, L->G, (int)n, L->X, (int)n);
+    } else {
+        /* G is positive definite in exact arithmetic, but with cells much shorter than eps it
+         * is so ill-conditioned that round-off makes the factor fail: its pseudo-inverse
+         * instead, eigenvalues below 1e-12 of the largest dropped (G = V Lambda V^T,
+         * Y = Lambda^-1/2 V^T A over the kept ones) */
+        hydro_mobility_cells_far(&hf->wall, M, L->c, L->d, q, far, hf->eps, hf->mu, L->G);
+        if (LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', (lapack_int)n, L->G, (lapack_int)n, L->ev) !=
+            0) {
+            info->status = HYDRO_ERR_NOT_SPD;
+            return HYDRO_ERR_NOT_SPD;
+        }
+        double tol = 1e-12 * L->ev[n - 1];
+        for (size_t i = 0; i < n; i++)
+            L->ev[i] = L->ev[i] > tol ? 1.0 / sqrt(L->ev[i]) : 0.0;
+        cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, (int)n, (int)N, (int)n, 1.0, L->G,
+                    (int)n, L->A, (int)n, 0.0, L->X, (int)n);
+        for (size_t j = 0; j < N; j++)
+            for (size_t i = 0; i < n; i++)
+                L->X[i + j * n] *= L->ev[i];
+        L->eig = 1;
     }
-    memcpy(L->X, L->A, n * N * sizeof(double));
-    cblas_dtrsm(CblasColMajor, CblasLeft, CblasLower, CblasNoTrans, CblasNonUnit, (int)n, (int)N,
-                1.0, L->G, (int)n, L->X, (int)n);
     cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, (int)N, (int)n, 1.0, L->X, (int)n, 0.0, L->R,
                 (int)N);
     for (size_t j = 0; j < N; j++)
@@ -228,7 +249,14 @@ hydro_status hydro_fil_solve(const fil_model *m, const hydro_fluid *hf, double t
     /* cell forces f = G^-1 A qdot = L^-T (Y qdot); F_pin = their sum */
     double *f = L.A; /* A is no longer needed */
     cblas_dgemv(CblasColMajor, CblasNoTrans, (int)n, (int)N, 1.0, L.X, (int)n, L.qd, 1, 0.0, f, 1);
-    cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, (int)n, L.G, (int)n, f, 1);
+    if (L.eig) {
+        double *y = L.y; /* f = V S y */
+        for (size_t i = 0; i < n; i++)
+            y[i] = f[i] * L.ev[i];
+        cblas_dgemv(CblasColMajor, CblasNoTrans, (int)n, (int)n, 1.0, L.G, (int)n, y, 1, 0.0, f, 1);
+    } else {
+        cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, (int)n, L.G, (int)n, f, 1);
+    }
     double fx = 0.0, fy = 0.0;
     for (size_t p = 0; p < L.M; p++) {
         fx += f[2 * p];

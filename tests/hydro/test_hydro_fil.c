@@ -71,6 +71,45 @@ static void test_spd(void)
     sim_model_free(&m);
 }
 
+/* Cells much shorter than eps (8 per eps): the Cholesky factor of the ill-conditioned mobility
+ * fails in round-off and the pseudo-inverse takes over; the resistance stays SPD, close to the
+ * uniform-quadrature one (whose factor succeeds), and the power balance holds. */
+static void test_fine_cells(void)
+{
+    sim_model m;
+    simtest_rig(&m, FIL_LIMITS_NONE, 0.0);
+    set_stokes(&m, 0.002, 1.4);
+    m.hydro.resolution = 64;
+    double R[2][16], alpha[3] = { -0.5, -0.8, -0.3 }, ev[4];
+    for (int u = 0; u < 2; u++) {
+        m.hydro.quadrature = u ? 4 : 0;
+        double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double));
+        hydro_fil_info hi;
+        CHECK(hydro_fil_resistance(&m.fil, &m.hydro, 0.7, alpha, work, R[u], &hi) == HYDRO_OK);
+        if (!u) {
+            double da[3], mom[3];
+            fil_out o = { da, mom, NULL, { 0, 0 }, 0, 0, 0, 1 };
+            CHECK(hydro_fil_solve(&m.fil, &m.hydro, 0.7, 0.3, alpha, NULL, work, &o, &hi) ==
+                  HYDRO_OK);
+            CHECK(o.D > 0.0);
+            CHECK_NEAR(o.M_act * 0.3, o.D + o.P_el, 1e-12 * o.D);
+        }
+        free(work);
+    }
+    double d = 0.0;
+    for (int i = 0; i < 16; i++)
+        d = fmax(d, fabs(R[1][i] - R[0][i]) / fabs(R[1][0]));
+    double Rc[16];
+    memcpy(Rc, R[0], sizeof Rc);
+    CHECK(LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', 4, Rc, 4, ev) == 0);
+    printf("8 cells per eps: pseudo-inverse path vs q = 4 factor: max relative difference %.2g, "
+           "eigenvalues of R from %.3g\n",
+           d, ev[0]);
+    CHECK(d < 0.03);
+    CHECK(ev[0] > 0.0);
+    sim_model_free(&m);
+}
+
 /* One link of length 1 turning about its end: R_00 against RFT's C_N l^3 / 3. */
 static void test_single_link(void)
 {
@@ -275,6 +314,7 @@ int main(void)
 {
     test_spd();
     test_single_link();
+    test_fine_cells();
     test_power_balance();
     test_self_convergence();
     test_contact_and_far_wall();
