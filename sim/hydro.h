@@ -107,11 +107,14 @@ hydro_status hydro_solve_forces(size_t n, double *G, size_t nrhs, double *u);
  * M_act dtheta0 = D + sum m_i dalpha_i holds exactly. Dense: O(M^2 q^2) kernel evaluations and
  * O(M^3) for the Cholesky factor per solve. */
 
+#define HYDRO_FIL_AUTO_MAX 1000 /* cells of the whole filament at most, auto resolution */
+
 typedef struct {
     int on;         /* 0: resistive-force theory (fil_solve); the skip bit */
     double eps;     /* regularisation (length, > 0) */
     double mu;      /* viscosity (> 0) */
-    int resolution; /* cells per link (0: auto, max(1, round(h_k / eps))) */
+    int resolution; /* cells per link (0: auto, max(1, round(h_k / eps)), at most
+                     * HYDRO_FIL_AUTO_MAX cells in all) */
     int quadrature; /* sub-points per cell (0: auto, max(2, ceil(4 cell length / eps)) for
                      * pairs of cells closer than 4 (cell length + eps), 1 beyond) */
     double contact; /* a cell farther than this from the base (along the filament) that comes

@@ -7,12 +7,18 @@
 #include <math.h>
 #include <string.h>
 
+/* Auto resolution: one cell per eps, the cell length raised so that the filament has at most
+ * HYDRO_FIL_AUTO_MAX cells (a tiny eps would otherwise ask for a huge dense matrix). */
 static size_t link_cells(const fil_model *m, const hydro_fluid *hf, size_t k)
 {
     if (hf->resolution > 0)
         return (size_t)hf->resolution;
-    double n = floor(m->h[k] / hf->eps + 0.5);
-    return n < 1.0 ? 1 : (n > 100000.0 ? 100000 : (size_t)n);
+    double L = 0.0;
+    for (size_t j = 0; j < m->n_links; j++)
+        L += m->h[j];
+    double cap = L / (double)HYDRO_FIL_AUTO_MAX, cell = fmax(hf->eps, cap);
+    double n = hf->eps >= cap ? floor(m->h[k] / cell + 0.5) : floor(m->h[k] / cell);
+    return n < 1.0 ? 1 : (size_t)n;
 }
 
 size_t hydro_fil_cells(const fil_model *m, const hydro_fluid *hf, size_t *cells, int *q)
