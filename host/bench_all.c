@@ -1,5 +1,6 @@
 /* bench_all.c: the one-command simulator benchmark and its comparison (see bench_all.h). */
 #include "bench_all.h"
+#include "bench_hydro.h"
 
 #include "bench_beam.h"
 #include "bench_links.h"
@@ -605,6 +606,8 @@ int bench_suite(int argc, char **argv, bench_set set)
         bench_print_header(s.out, "output");
         bench_speed_outputs(&s.t, s.out, dir, s.mode == MODE_SMOKE, s.repeats);
     }
+    if (set != BENCH_SET_BEAM)
+        bench_hydro(&s.t, s.out, s.mode == MODE_SMOKE);
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");
     skips(&s, set);

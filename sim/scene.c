@@ -146,6 +146,7 @@ static unsigned context_of(const cJSON *t)
     c |= !strcmp(prof, "sweep")     ? SCENE_C_SWEEP
          : !strcmp(prof, "sampled") ? SCENE_C_SAMPLED
                                     : SCENE_C_SINE;
+    c |= !strcmp(selector(t, "fluid.model", beam), "stokeslets") ? SCENE_C_STOKESLETS : SCENE_C_RFT;
     const char *lin = selector(t, "solver.linear", beam);
     c |= !strcmp(lin, "dense")     ? SCENE_C_LIN_DENSE
          : !strcmp(lin, "band")    ? SCENE_C_LIN_BAND
@@ -421,6 +422,80 @@ int scene_read_samples(const char *path, double **out, size_t *n_out, char *err,
     return 0;
 }
 
+/* The base angle at t = 0 of a checked links tree. */
+static double start_angle(const cJSON *t, unsigned ctx)
+{
+    if (ctx & SCENE_C_SWEEP)
+        return num(t, "actuation.from", 0);
+    if (ctx & SCENE_C_SAMPLED) {
+        double *ts = NULL, a0 = 0.0;
+        size_t n;
+        char why[8];
+        if (!scene_read_samples(get_path(t, "actuation.file")->valuestring, &ts, &n, why,
+                                sizeof why))
+            a0 = ts[1];
+        free(ts);
+        return a0;
+    }
+    /* the sine; its ramp starts from the centre */
+    double c0 = num(t, "actuation.centre", 0);
+    return num(t, "actuation.ramp_periods", 0) > 0.0
+               ? c0
+               : c0 + num(t, "actuation.amplitude", 0) * sin(num(t, "actuation.phase", 0));
+}
+
+/* The Stokeslet model's relations (docs/hydro.md section 3): cells within bounds, the
+ * regularisation and radius within the filament's length, and a wall with the base and the
+ * straight filament at rest on its fluid side. */
+static int check_stokeslets(vctx *v, const cJSON *t, unsigned ctx)
+{
+    size_t n = link_lengths(t, NULL);
+    double L = 0.0;
+    const cJSON *ll = get_path(t, "filament.link_lengths");
+    if (ll)
+        for (const cJSON *e = ll->child; e; e = e->next)
+            L += e->valuedouble;
+    else
+        L = num(t, "filament.length", 0);
+    double a = get_path(t, "filament.radius") ? num(t, "filament.radius", 0) : L / 100.0;
+    if ((ctx & SCENE_C_DIM) && !(a < L))
+        return fail(v, "filament.radius", "must be < the filament's length %g (got %g)", L, a);
+    if (get_path(t, "fluid.resolution")) {
+        double r = num(t, "fluid.resolution", 0);
+        if (r * (double)n > 4000.0)
+            return fail(v, "fluid.resolution",
+                        "at most 4000 cells in all (got %g per link x %zu links)", r, n);
+    }
+    if (get_path(t, "fluid.regularisation") && num(t, "fluid.regularisation", 0) > L)
+        return fail(v, "fluid.regularisation", "must be <= the filament's length %g (got %g)", L,
+                    num(t, "fluid.regularisation", 0));
+    const cJSON *w = get_path(t, "fluid.wall");
+    if (!w)
+        return 0;
+    double pn[2][2];
+    static const char *const parts[] = { "fluid.wall.point", "fluid.wall.normal" };
+    for (int k = 0; k < 2; k++) {
+        const cJSON *arr = get_path(t, parts[k]);
+        if (!arr)
+            return fail(v, parts[k], "missing (required with a wall)");
+        if (cJSON_GetArraySize(arr) != 2)
+            return fail(v, parts[k], "must be [x, y] (two numbers)");
+        pn[k][0] = arr->child->valuedouble;
+        pn[k][1] = arr->child->next->valuedouble;
+    }
+    double ln = hypot(pn[1][0], pn[1][1]);
+    if (!(ln > 0.0))
+        return fail(v, "fluid.wall.normal", "must not be zero");
+    double hb = -(pn[0][0] * pn[1][0] + pn[0][1] * pn[1][1]) / ln;
+    if (hb < 0.0)
+        return fail(v, "fluid.wall", "the base (0, 0) lies beyond the wall (height %g)", hb);
+    double th = start_angle(t, ctx);
+    double tip = hb + L * (cos(th) * pn[1][0] + sin(th) * pn[1][1]) / ln;
+    if (tip < 0.0)
+        return fail(v, "fluid.wall", "the filament at rest crosses the wall (tip height %g)", tip);
+    return 0;
+}
+
 /* Checks between keys, after every key's own. */
 static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *info)
 {
@@ -443,17 +518,30 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
             return fail(v, "actuation.profile", "the beam model is driven by \"sine\" only");
     }
 
+    /* the radius: required by slender-body drag, unused by dimensionless local drag */
+    if (!beam && (ctx & SCENE_C_SI) && !get_path(t, "filament.radius"))
+        return fail(v, "filament.radius", "missing (required here)");
+    if (!beam && (ctx & SCENE_C_DIM) && (ctx & SCENE_C_RFT) && get_path(t, "filament.radius"))
+        return fail(v, "filament.radius",
+                    "not used by this scene: only for \"si\" scenes or fluid.model stokeslets; "
+                    "remove it (--set filament.radius=null)");
+
     /* required keys: those that apply and have no default */
-    static const char *const required[] = { "filament.stiffness.E_L",  "filament.stiffness.E_R",
-                                            "filament.limits.min_deg", "filament.limits.max_deg",
-                                            "filament.radius",         "fluid.viscosity",
-                                            "actuation.from",          "actuation.to",
-                                            "actuation.speed",         "actuation.file" };
+    static const char *const required[] = { "filament.stiffness.E_L",
+                                            "filament.stiffness.E_R",
+                                            "filament.limits.min_deg",
+                                            "filament.limits.max_deg",
+                                            "fluid.viscosity",
+                                            "actuation.from",
+                                            "actuation.to",
+                                            "actuation.speed",
+                                            "actuation.file" };
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         const scene_key *k = scene_schema_find(required[i]);
         if (scene_schema_applies(k, ctx) && !get_path(t, required[i]))
             return fail(v, required[i], "missing (required here)");
     }
+
 
     /* the law */
     if (ctx & (SCENE_C_SECANT | SCENE_C_TANGENT)) {
@@ -518,7 +606,7 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
 
     /* slender-body drag needs thin links: C_T = 2 pi mu / (ln(2 h / a) - 1/2) turns negative
      * at h / a = 0.82 and the theory itself needs h >> a; we ask h / a >= 5 */
-    if (ctx & SCENE_C_SI) {
+    if ((ctx & SCENE_C_SI) && (ctx & SCENE_C_RFT)) {
         double a = num(t, "filament.radius", 0);
         size_t n = link_lengths(t, NULL);
         for (size_t k = 0; k < n && n <= 1000000; k++) {
@@ -538,6 +626,9 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
                 break; /* equal links: one check */
         }
     }
+
+    if ((ctx & SCENE_C_STOKESLETS) && check_stokeslets(v, t, ctx))
+        return -1;
 
     /* joint stops: the straight start must be allowed, and the event tolerance small */
     if (!(ctx & SCENE_C_NOLIMITS)) {
@@ -588,7 +679,8 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
                                              "filament.limits.method",
                                              "fluid.coefficients",
                                              "solver.linear",
-                                             "actuation.profile" };
+                                             "actuation.profile",
+                                             "fluid.model" };
     for (size_t i = 0; i < sizeof selectors / sizeof selectors[0]; i++) {
         const cJSON *n = get_path(t, selectors[i]);
         if (n && check_value(&v, scene_schema_find(selectors[i]), n, 0))
@@ -1009,11 +1101,39 @@ int scene_build(const cJSON *t, sim_model *m, scene_info *info)
             else
                 m->c_t[k] = m->c_n[k] / num(t, "fluid.drag_ratio", 0);
         } else {
+            /* under Stokeslets the local coefficients only scale the penalty's default: the
+             * slender-body ratio 2 stands in for the unused drag_ratio */
             m->c_n[k] = num(t, "fluid.c_n", 0);
-            m->c_t[k] = m->c_n[k] / num(t, "fluid.drag_ratio", 0);
+            m->c_t[k] =
+                m->c_n[k] /
+                ((info->context & SCENE_C_STOKESLETS) ? 2.0 : num(t, "fluid.drag_ratio", 0));
         }
     }
     m->fil.law = law_of(t, 0);
+
+    /* Stokeslet drag (docs/hydro.md section 3): the regularisation is the radius by default;
+     * in dimensionless units mu makes the whole filament's slender-body C_N equal fluid.c_n */
+    if (info->context & SCENE_C_STOKESLETS) {
+        double Ltot = 0.0;
+        for (size_t k = 0; k < N; k++)
+            Ltot += m->h[k];
+        double a = get_path(t, "filament.radius") ? num(t, "filament.radius", 0) : Ltot / 100.0;
+        hydro_fluid *hf = &m->hydro;
+        hf->on = 1;
+        hf->eps = get_path(t, "fluid.regularisation") ? num(t, "fluid.regularisation", 0) : a;
+        hf->mu = info->si ? num(t, "fluid.viscosity", 0)
+                          : num(t, "fluid.c_n", 0) * (log(2.0 * Ltot / a) + 0.5) / (4.0 * SCENE_PI);
+        hf->resolution = get_path(t, "fluid.resolution") ? (int)num(t, "fluid.resolution", 0) : 0;
+        hf->quadrature = get_path(t, "fluid.quadrature") ? (int)num(t, "fluid.quadrature", 0) : 0;
+        hf->contact = a;
+        if (get_path(t, "fluid.wall")) {
+            const cJSON *pp = get_path(t, "fluid.wall.point"),
+                        *nn = get_path(t, "fluid.wall.normal");
+            double p3[3] = { pp->child->valuedouble, pp->child->next->valuedouble, 0.0 };
+            double n3[3] = { nn->child->valuedouble, nn->child->next->valuedouble, 0.0 };
+            hydro_wall_plane(&hf->wall, p3, n3);
+        }
+    }
 
     /* actuation */
     if (info->context & SCENE_C_SWEEP) {

@@ -25,6 +25,7 @@ static const char *const law_names[] = { "uniform", "tanh-secant", "tanh-tangent
 static const char *const method_names[] = { "events", "penalty", NULL };
 static const char *const coef_names[] = { "slender", "ratio", NULL };
 static const char *const profile_names[] = { "sine", "sweep", "sampled", NULL };
+static const char *const fluid_model_names[] = { "rft", "stokeslets", NULL };
 static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
 static const char *const links_outputs[] = { "tip",       "shape", "curvature", "K",
                                              "pin_force", "plots", "energy",    NULL };
@@ -62,8 +63,9 @@ const scene_key scene_schema[] = {
       "total length (derived from link_lengths when that is given)" },
     { "filament.link_lengths", SCENE_T_NUMBERS, "m", "L", LINKS, NONE, NONE, GT(0), NULL, NULL,
       "lengths of unequal links, base first (optional)" },
-    { "filament.radius", SCENE_T_NUMBER, "m", "", LINKS | SCENE_C_SI, NONE, NONE, GT(0), NULL, NULL,
-      "link radius, for the slender-body drag (at most 1/5 of every link)" },
+    { "filament.radius", SCENE_T_NUMBER, "m", "L", LINKS, NONE, NONE, GT(0), NULL, NULL,
+      "link radius: the slender-body drag's (\"si\": required; at most 1/5 of every link) and "
+      "the Stokeslets' (dimensionless default L/100); not used by dimensionless RFT" },
     { "filament.grid", SCENE_T_INTEGER, "", "", BEAM, NONE, NUM(201), IN(8, 1000000), NULL, NULL,
       "grid points on [0, 1], both ends included" },
     { "filament.order", SCENE_T_INTEGER, "", "", BEAM, NONE, NUM(2), IN(2, 4), NULL, NULL,
@@ -107,13 +109,31 @@ const scene_key scene_schema[] = {
       NULL,
       "density; the Stokes model does not use it: it gives summary.json's oscillatory "
       "Reynolds number" },
-    { "fluid.coefficients", SCENE_T_STRING, "", "", LINKS | SCENE_C_SI, TEXT("slender"), NONE,
-      NORANGE, coef_names, NULL,
+    { "fluid.coefficients", SCENE_T_STRING, "", "", LINKS | SCENE_C_SI | SCENE_C_RFT,
+      TEXT("slender"), NONE, NORANGE, coef_names, NULL,
       "slender: C_N, C_T from slender-body theory; ratio: C_N slender, C_T = C_N / drag_ratio" },
     { "fluid.c_n", SCENE_T_NUMBER, "", "C_N", LINKS | SCENE_C_DIM, NUM(1.0), NONE, GT(0), NULL,
       NULL, "normal drag coefficient per length" },
-    { "fluid.drag_ratio", SCENE_T_NUMBER, "", "", LINKS | SCENE_C_RATIO, NUM(2.0), NONE, GT(0),
-      NULL, NULL, "C_N / C_T" },
+    { "fluid.drag_ratio", SCENE_T_NUMBER, "", "", LINKS | SCENE_C_RATIO | SCENE_C_RFT, NUM(2.0),
+      NONE, GT(0), NULL, NULL, "C_N / C_T" },
+    { "fluid.model", SCENE_T_STRING, "", "", LINKS, TEXT("rft"), NONE, NORANGE, fluid_model_names,
+      NULL,
+      "rft: local resistive-force drag; stokeslets: regularised Stokeslets along every link, "
+      "each part of the filament moved by the flow of all the others (docs/hydro.md)" },
+    { "fluid.resolution", SCENE_T_INTEGER, "", "", LINKS | SCENE_C_STOKESLETS, NONE, NONE,
+      IN(1, 100000), NULL, NULL,
+      "cells per link (at most 4000 cells in all; default one per regularisation length, at "
+      "most 1000 cells)" },
+    { "fluid.regularisation", SCENE_T_NUMBER, "m", "L", LINKS | SCENE_C_STOKESLETS, NONE, NONE,
+      GT(0), NULL, NULL, "the Stokeslets' blob size (default the radius; at most the length)" },
+    { "fluid.quadrature", SCENE_T_INTEGER, "", "", LINKS | SCENE_C_STOKESLETS, NONE, NONE,
+      IN(1, 64), NULL, NULL, "sub-points per cell (default: chosen from the cell's size)" },
+    { "fluid.wall", SCENE_T_OBJECT, "", "", LINKS | SCENE_C_STOKESLETS, NONE, NONE, NORANGE, NULL,
+      NULL, "a plane wall with its image system (absent: no wall)" },
+    { "fluid.wall.point", SCENE_T_NUMBERS, "m", "L", LINKS | SCENE_C_STOKESLETS, NONE, NONE,
+      NORANGE, NULL, NULL, "[x, y]: a point of the wall (required)" },
+    { "fluid.wall.normal", SCENE_T_NUMBERS, "", "", LINKS | SCENE_C_STOKESLETS, NONE, NONE, NORANGE,
+      NULL, NULL, "[x, y]: the wall's normal, towards the fluid (required; not zero)" },
 
     { "actuation", SCENE_T_OBJECT, "", "", ANY, NONE, NONE, NORANGE, NULL, NULL,
       "the basal drive theta0(t)" },
@@ -208,6 +228,7 @@ static const struct {
       { "solver.linear auto", "solver.linear dense", "solver.linear band",
         "solver.linear elastic" } },
     { SCENE_C_PROFILE, { "profile sine", "profile sweep", "profile sampled" } },
+    { SCENE_C_FLUID, { "fluid.model rft", "fluid.model stokeslets" } },
 };
 
 int scene_schema_applies(const scene_key *k, unsigned ctx)
