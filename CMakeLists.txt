@@ -38,6 +38,7 @@ find_package(SUNDIALS 6 REQUIRED CONFIG)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
 find_package(Python3 COMPONENTS Interpreter)
 
 # Where the tests find scenes and fixtures.

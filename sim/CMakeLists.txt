@@ -8,4 +8,5 @@ target_link_libraries(cilium_sim ${cilium_sim_SCOPE} cilium_common
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixband_shared
   SUNDIALS::sunlinsoldense_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::kinsol_shared SUNDIALS::sunlinsolspgmr_shared PkgConfig::LAPACKE
   PkgConfig::CJSON m)

@@ -8,6 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libsundials-dev libserialport-dev libcjson-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  liblapacke-dev libopenblas-dev
   clang libclang-rt-14-dev clang-format
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
   qemu-system-arm
