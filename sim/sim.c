@@ -54,6 +54,8 @@ struct sim_data {
     sim_stats acc;
     double zeno_t;
     long zeno_count;
+    void (*event_hook)(void *ctx, sim_data *d);
+    void *event_ctx;
     char err[320];
 };
 
@@ -594,6 +596,8 @@ sim_status sim_step2(sim_data *d, double t_next)
             sim_status st = handle_event(d);
             if (st != SIM_OK)
                 return st;
+            if (d->event_hook)
+                d->event_hook(d->event_ctx, d);
             continue;
         }
         if (flag < 0) {
@@ -608,6 +612,12 @@ sim_status sim_step2(sim_data *d, double t_next)
         d->t = t_next;
     }
     return SIM_OK;
+}
+
+void sim_set_event_hook(sim_data *d, void (*hook)(void *ctx, sim_data *d), void *ctx)
+{
+    d->event_hook = hook;
+    d->event_ctx = ctx;
 }
 
 double sim_time(const sim_data *d)

@@ -99,6 +99,10 @@ void sim_step1(sim_data *d, double t_next, const double *meas);
 /* Integrate to t_next (events handled on the way). */
 sim_status sim_step2(sim_data *d, double t_next);
 
+/* Called after every joint event inside sim_step2 (modes switched, CVODE restarted; sim_time
+ * is the event time), e.g. to split a quadrature at the event. NULL: none (the default). */
+void sim_set_event_hook(sim_data *d, void (*hook)(void *ctx, sim_data *d), void *ctx);
+
 /* Drive angle and rate at time t (the profile; no measurement). */
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta);
 
