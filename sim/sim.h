@@ -167,6 +167,34 @@ void sim_analysis_free(sim_analysis *a);
 void sim_analysis_sample(void *ctx, sim_data *d, int period, int sample, double t);
 void sim_analysis_end_period(void *ctx, sim_data *d, int period);
 
+/* Period averages as integrals (sim_analysis.c): over [t0, t0 + T] from joint angles alpha0
+ * [N-1] at t0, the period cut into `intervals` equal parts and, inside them, at every joint event
+ * (found in a first pass through sim_set_event_hook, then the interval is integrated again piece
+ * by piece from its start); every smooth piece gets 4-point Gauss-Legendre, so the jumps of the
+ * forces at hinge lock and unlock cost no accuracy. Its own sim_data; the model is read-only. */
+typedef struct {
+    double pin_force_mean;   /* (1/T) int |F_pin| dt: the paper's Fbar */
+    double pump_force[2];    /* (1/T) int F_pin dt: the mean force on the fluid */
+    double torque_mean;      /* (1/T) int M_act dt */
+    double torque_abs_mean;  /* (1/T) int |M_act| dt */
+    double power_mean;       /* (1/T) int M_act dtheta0 dt: the mean input power */
+    double dissipation_mean; /* (1/T) int D dt */
+    double elastic_mean;     /* (1/T) int P_el dt: 0 on a periodic orbit */
+    long events;             /* joint events inside the period */
+    int pieces;              /* smooth pieces integrated */
+    int intervals;           /* equal intervals of the result */
+    double refine_diff;      /* relative difference to the result with half the intervals (tol
+                              * > 0), else 0 */
+} sim_period_means;
+
+/* tol > 0: the intervals are doubled until two successive results agree to tol relative (each
+ * mean against its own scale: Fbar, mean |M_act|, dissipation); the tanh laws' transitions at
+ * eps = 0.1 need several hundred intervals. tol <= 0: `intervals` as given. 0, or -1 with a
+ * message in err (integration failure, no memory, intervals < 1, no agreement after 2^8
+ * doublings). */
+int sim_period_means_compute(const sim_model *m, double t0, const double *alpha0, int intervals,
+                             double tol, sim_period_means *out, char *err, size_t errlen);
+
 /* K = integral r(s) ds, r = kmax / kmax_sym per joint at s_i = x_{i+1} arclength (trapezoid
  * over the joints, r extended flat to s = 0 and s = L), K_max = max r, s_max its arclength
  * over the total length. Returns 0, or -1 if there is no joint or a symmetric maximum is 0. */
