@@ -176,7 +176,7 @@ typedef struct {
     double pin_force_mean;   /* (1/T) int |F_pin| dt: the paper's Fbar */
     double pump_force[2];    /* (1/T) int F_pin dt: the mean force on the fluid */
     double torque_mean;      /* (1/T) int M_act dt */
-    double torque_abs_mean;  /* (1/T) int |M_act| dt */
+    double torque_abs_mean;  /* (1/T) int |M_act| dt (not in the refinement test) */
     double power_mean;       /* (1/T) int M_act dtheta0 dt: the mean input power */
     double dissipation_mean; /* (1/T) int D dt */
     double elastic_mean;     /* (1/T) int P_el dt: 0 on a periodic orbit */

@@ -249,7 +249,8 @@ static int means_fixed(const sim_model *m, double t0, const double *alpha0, int 
 }
 
 /* Largest difference of the means, each relative to its own scale (forces to Fbar, torques to
- * the mean |M|, powers to the dissipation). */
+ * the mean |M|, powers to the dissipation); the mean |M| itself is left out: its kinks where M
+ * changes sign make it converge at second order only. */
 static double means_diff(const sim_period_means *a, const sim_period_means *b)
 {
     double fs = fmax(b->pin_force_mean, 1e-300), ms = fmax(b->torque_abs_mean, 1e-300);
@@ -258,7 +259,6 @@ static double means_diff(const sim_period_means *a, const sim_period_means *b)
     d = fmax(d, fabs(a->pump_force[0] - b->pump_force[0]) / fs);
     d = fmax(d, fabs(a->pump_force[1] - b->pump_force[1]) / fs);
     d = fmax(d, fabs(a->torque_mean - b->torque_mean) / ms);
-    d = fmax(d, fabs(a->torque_abs_mean - b->torque_abs_mean) / ms);
     d = fmax(d, fabs(a->power_mean - b->power_mean) / ps);
     d = fmax(d, fabs(a->dissipation_mean - b->dissipation_mean) / ps);
     return d;
