@@ -142,6 +142,12 @@ typedef struct {
 /* Run the model from straight at t = 0 for m->periods periods (or until periodic). */
 sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info);
 
+/* The same from joint angles alpha0 [N-1] (NULL: straight) at t0: output times t0 + (period
+ * spp + sample) T / spp (e.g. one period from a periodic orbit). sim_run is sim_run_from(d, 0,
+ * NULL, ...). */
+sim_status sim_run_from(sim_data *d, double t0, const double *alpha0, const sim_observer *obs,
+                        sim_run_info *info);
+
 /* ---- per-period analysis (sim_analysis.c): an observer for the metrics ---- */
 
 /* Accumulates, over each period, max_t |kappa_i| per joint, the mean of |F_pin| (periodic

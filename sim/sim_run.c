@@ -15,6 +15,12 @@ static double wall_now(void)
 
 sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
 {
+    return sim_run_from(d, 0.0, NULL, obs, info);
+}
+
+sim_status sim_run_from(sim_data *d, double t0, const double *alpha0, const sim_observer *obs,
+                        sim_run_info *info)
+{
     const sim_model *m = sim_data_model(d);
     size_t nj = m->fil.n_links - 1;
     int spp = m->samples_per_period;
@@ -31,12 +37,12 @@ sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
         cur = prev + (nj ? nj : 1) * (size_t)spp;
     }
     double w0 = wall_now();
-    sim_status st = sim_reset(d, 0.0, NULL);
+    sim_status st = sim_reset(d, t0, alpha0);
     int p = 0;
     for (; st == SIM_OK && p < P; p++) {
         for (int s = 0; s < spp; s++) {
-            double t = ((double)p * spp + s) * T / spp;
-            if (t > 0.0) {
+            double t = t0 + ((double)p * spp + s) * T / spp;
+            if (t > t0) {
                 sim_step1(d, t, NULL);
                 st = sim_step2(d, t);
                 if (st != SIM_OK)
@@ -50,7 +56,7 @@ sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
         if (st != SIM_OK)
             break;
         /* close the period at its end time before reporting it */
-        double tend = (double)(p + 1) * T;
+        double tend = t0 + (double)(p + 1) * T;
         sim_step1(d, tend, NULL);
         st = sim_step2(d, tend);
         if (st != SIM_OK)
