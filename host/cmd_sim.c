@@ -4,6 +4,7 @@
 #include "cmd_sim.h"
 
 #include "beam_report.h"
+#include "periodic_report.h"
 
 #include "plot.h"
 #include "scene.h"
@@ -100,20 +101,31 @@ static FILE *open_csv(FILE *log, const char *dir, const char *name, const char *
 }
 
 /* A run of the analysis alone (the symmetric reference of K). */
-static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, char *err,
-                         size_t errlen)
+static int run_reference(sim_model *m, sim_analysis *an, sim_run_info *info, cJSON *sum,
+                         int periodic, char *err, size_t errlen)
 {
+    /* run.mode periodic: the reference on its own orbit too */
+    periodic_result pr;
+    memset(&pr, 0, sizeof pr);
+    double t0 = 0.0;
+    if (periodic && periodic_report_links(stderr, m, sum, "periodic_reference", &pr, &t0)) {
+        snprintf(err, errlen, "%s", pr.msg);
+        periodic_result_free(&pr);
+        return -1;
+    }
     sim_data *d = sim_data_new(m);
     if (!d || sim_analysis_init(an, m)) {
         snprintf(err, errlen, "out of memory");
         sim_data_free(d);
+        periodic_result_free(&pr);
         return -1;
     }
     sim_observer o = { sim_analysis_sample, sim_analysis_end_period, an };
-    sim_status st = sim_run(d, &o, info);
+    sim_status st = sim_run_from(d, t0, pr.orbit, &o, info);
     if (st != SIM_OK)
         snprintf(err, errlen, "%s", sim_data_error(d));
     sim_data_free(d);
+    periodic_result_free(&pr);
     return st == SIM_OK ? 0 : -1;
 }
 
@@ -208,10 +220,18 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     if (outs & SCENE_OUT_PLOTS)
         o.plot = plot_series_new(&m);
 
+    /* run.mode periodic: the orbit first, then one period from it */
+    periodic_result pr;
+    memset(&pr, 0, sizeof pr);
+    double t0 = 0.0;
+    int pfail = info->periodic && periodic_report_links(log, &m, sum, "periodic", &pr, &t0);
     sim_data *d = sim_data_new(&m);
     sim_observer ob = { obs_sample, obs_end_period, &o };
     sim_run_info ri;
-    sim_status st = d ? sim_run(d, &ob, &ri) : SIM_ERR_NOMEM;
+    memset(&ri, 0, sizeof ri);
+    sim_status st = pfail ? SIM_ERR_SOLVER
+                    : d   ? sim_run_from(d, t0, pr.orbit, &ob, &ri)
+                          : SIM_ERR_NOMEM;
     FILE *files[] = { o.tip, o.shape, o.curv, o.pin, o.energy };
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
         if (files[i])
@@ -225,7 +245,10 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     cJSON_AddNumberToObject(run, "t_end", ri.t_end);
     cJSON_AddStringToObject(run, "status", st == SIM_OK ? "ok" : "failed");
     if (st != SIM_OK)
-        cJSON_AddStringToObject(run, "error", d ? sim_data_error(d) : "out of memory");
+        cJSON_AddStringToObject(run, "error",
+                                pfail ? pr.msg
+                                : d   ? sim_data_error(d)
+                                      : "out of memory");
     cJSON *stats = cJSON_AddObjectToObject(sum, "stats");
     if (d)
         add_stats(stats, d, &ri);
@@ -259,7 +282,7 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
                 sim_analysis as;
                 sim_run_info rs;
                 char err[320];
-                if (run_reference(&ms, &as, &rs, err, sizeof err)) {
+                if (run_reference(&ms, &as, &rs, sum, info->periodic, err, sizeof err)) {
                     fprintf(log, "cilium sim: symmetric reference run failed: %s\n", err);
                     rc = 1;
                 } else {
@@ -286,7 +309,10 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     }
     if (st != SIM_OK)
         fprintf(log, "cilium sim: %s: run failed: %s (partial outputs in %s)\n", scene_path,
-                d ? sim_data_error(d) : "out of memory", dir);
+                pfail ? pr.msg
+                : d   ? sim_data_error(d)
+                      : "out of memory",
+                dir);
     if (o.plot && st == SIM_OK) {
         char perr[256];
         if (plot_series_write(o.plot, &m, dir, perr, sizeof perr)) {
@@ -301,6 +327,7 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     cJSON_Delete(sum);
     plot_series_free(o.plot);
     sim_data_free(d);
+    periodic_result_free(&pr);
     sim_analysis_free(&o.an);
     free(o.x);
     sim_model_free(&m);
@@ -326,7 +353,8 @@ int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
         rc = sim_links(log, name, tree, &info, dir);
         break;
     case SCENE_MODEL_BEAM:
-        rc = beam_report_run_scene(tree, dir, NULL, err, sizeof err);
+        rc = info.periodic ? periodic_report_beam_scene(tree, dir, err, sizeof err)
+                           : beam_report_run_scene(tree, dir, NULL, err, sizeof err);
         if (rc != 0)
             fprintf(log, "cilium sim: %s: %s\n", name, err);
         break;

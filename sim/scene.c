@@ -89,6 +89,7 @@ static const char *const known_links[] = { "units",
                                            "run.samples_per_period",
                                            "run.until_periodic",
                                            "run.periodic_tol",
+                                           "run.mode",
                                            "outputs",
                                            NULL };
 static const char *const known_beam_only[] = { "filament.grid", "filament.order", "beam",
@@ -342,6 +343,7 @@ static const char *const method_names[] = { "events", "penalty", NULL };
 static const char *const coef_names[] = { "slender", "ratio", NULL };
 static const char *const profile_names[] = { "sine", NULL };
 static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
+static const char *const run_mode_names[] = { "spinup", "periodic", NULL };
 
 int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err, size_t errlen)
 {
@@ -478,6 +480,13 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
         get_int(V, t, "run.samples_per_period", 1, 1000000, &n) ||
         get_bool(V, t, "run.until_periodic", &k) || get_pos(V, t, "run.periodic_tol", &x))
         return -1;
+    /* run.mode (optional, default spinup): periodic finds the orbit by Newton first */
+    info->periodic = 0;
+    if (get_path(t, "run.mode")) {
+        if (get_str(V, t, "run.mode", run_mode_names, &k))
+            return -1;
+        info->periodic = k == 1;
+    }
 
     /* outputs (a beam scene's are the beam solver's: beam_params_from_json checks them) */
     const cJSON *outs = get_path(t, "outputs");

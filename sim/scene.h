@@ -7,7 +7,8 @@
  * limits {min_deg, max_deg, method, stiffness, tol}}, fluid {drag_ratio, c_n, viscosity,
  * coefficients}, actuation {profile, amplitude, period, phase, centre, ramp_periods},
  * solver {rtol, atol, linear, bandwidth, max_steps, hmax}, run {periods, samples_per_period,
- * until_periodic, periodic_tol}, outputs [...]. Beam-only keys (filament.grid, filament.order,
+ * until_periodic, periodic_tol, mode (spinup | periodic; optional, default spinup)},
+ * outputs [...]. Beam-only keys (filament.grid, filament.order,
  * any key under "beam") are accepted and left in the tree when model is "beam".
  *
  * Contract: the caller owns the cJSON tree (cJSON_Delete) and the sim_model
@@ -39,6 +40,7 @@ typedef struct {
     int si; /* units "si" */
     unsigned outputs;
     int secant_ill_posed; /* tanh-secant with E_L/E_R above FIL_LAW_SECANT_RATIO_LIMIT */
+    int periodic;         /* run.mode "periodic" (default "spinup"): the orbit by Newton */
 } scene_info;
 
 /* Read FILE, merge over the defaults, apply the overrides ("key.path=value"; value a number,

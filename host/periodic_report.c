@@ -1,0 +1,163 @@
+/* periodic_report.c: run.mode periodic in `cilium sim` (see periodic_report.h). */
+#include "periodic_report.h"
+
+#include "beam_report.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void periodic_report_opts(size_t n, double tol, periodic_opts *o)
+{
+    periodic_opts_default(o);
+    o->tol = tol;
+    o->max_iters = 30;
+    o->floquet = n <= 16 ? (int)n : 12; /* the full monodromy for small states, else Arnoldi */
+}
+
+cJSON *periodic_report_json(const periodic_result *r)
+{
+    cJSON *js = cJSON_CreateObject();
+    cJSON_AddStringToObject(js, "status", periodic_status_name(r->status));
+    if (r->msg[0])
+        cJSON_AddStringToObject(js, "message", r->msg);
+    cJSON_AddNumberToObject(js, "iterations", r->iterations);
+    if (isfinite(r->residual))
+        cJSON_AddNumberToObject(js, "residual", r->residual);
+    if (isfinite(r->residual_guess))
+        cJSON_AddNumberToObject(js, "residual_guess", r->residual_guess);
+    cJSON_AddNumberToObject(js, "spinup_periods", r->spinup_periods);
+    cJSON_AddNumberToObject(js, "period_maps", (double)r->maps);
+    cJSON_AddNumberToObject(js, "period_maps_newton", (double)r->maps_newton);
+    cJSON_AddNumberToObject(js, "wall_s", r->wall_s);
+    if (r->n_mult > 0) {
+        cJSON *mu = cJSON_AddArrayToObject(js, "floquet_multipliers");
+        for (size_t k = 0; k < r->n_mult; k++) {
+            double z[2] = { r->mu_re[k], r->mu_im[k] };
+            cJSON_AddItemToArray(mu, cJSON_CreateDoubleArray(z, 2));
+        }
+        cJSON_AddNumberToObject(js, "mu_max", r->mu_max);
+        cJSON_AddBoolToObject(js, "stable", r->mu_max < 1.0);
+        if (isfinite(r->relax_time)) {
+            cJSON_AddNumberToObject(js, "relaxation_time", r->relax_time);
+            cJSON_AddNumberToObject(js, "relaxation_periods", r->relax_time / r->period);
+        }
+    }
+    return js;
+}
+
+int periodic_report_links(FILE *log, sim_model *m, cJSON *sum, const char *key, periodic_result *r,
+                          double *t0)
+{
+    periodic_opts o;
+    periodic_report_opts(m->fil.n_links - 1, m->periodic_tol, &o);
+    periodic_status st = periodic_links(m, &o, NULL, r);
+    cJSON *js = periodic_report_json(r);
+    cJSON_AddItemToObject(sum, key, js);
+    if (st != PERIODIC_OK) {
+        fprintf(log, "cilium sim: run.mode periodic (%s): %s\n", key, r->msg);
+        return 1;
+    }
+    *t0 = ceil(m->drive.ramp_periods - 1e-12) * m->drive.period;
+    if (*t0 < 0.0)
+        *t0 = 0.0;
+    /* the period means as integrals over the orbit's period */
+    sim_period_means q;
+    char err[320];
+    /* converged to what the integration tolerance allows */
+    double qtol = fmax(1e-8, 100.0 * m->rtol);
+    if (sim_period_means_compute(m, *t0, r->orbit, 200, qtol, &q, err, sizeof err) == 0) {
+        cJSON *me = cJSON_AddObjectToObject(js, "period_means");
+        cJSON_AddNumberToObject(me, "pin_force_mean", q.pin_force_mean);
+        cJSON_AddItemToObject(me, "pump_force", cJSON_CreateDoubleArray(q.pump_force, 2));
+        cJSON_AddNumberToObject(me, "torque_mean", q.torque_mean);
+        cJSON_AddNumberToObject(me, "torque_abs_mean", q.torque_abs_mean);
+        cJSON_AddNumberToObject(me, "power_mean", q.power_mean);
+        cJSON_AddNumberToObject(me, "dissipation_mean", q.dissipation_mean);
+        cJSON_AddNumberToObject(me, "events", (double)q.events);
+        cJSON_AddNumberToObject(me, "intervals", q.intervals);
+    } else {
+        cJSON_AddStringToObject(js, "period_means_error", err);
+    }
+    m->periods = 1;
+    m->until_periodic = 0;
+    return 0;
+}
+
+/* One period of the beam from its orbit: orbit, then beam_run from it. */
+static int beam_orbit_run(const beam_params *p, beam_result *res, periodic_result *pr, char *err,
+                          size_t errlen)
+{
+    periodic_opts o;
+    periodic_report_opts(p->grid - 1, p->periodic_tol, &o);
+    if (periodic_beam(p, &o, NULL, pr) != PERIODIC_OK) {
+        snprintf(err, errlen, "run.mode periodic: %s", pr->msg);
+        memset(res, 0, sizeof *res);
+        return 1;
+    }
+    beam_params q = *p;
+    q.periods = 1;
+    q.until_periodic = 0;
+    q.outputs &= ~(unsigned)BEAM_OUT_DECAY_LENGTH_RATIO;
+    if (p->outputs & BEAM_OUT_DECAY_LENGTH_RATIO)
+        q.outputs |= BEAM_OUT_DECAY_LENGTH;
+    return beam_run(&q, pr->orbit, res, err, errlen) ? 1 : 0;
+}
+
+int periodic_report_beam_scene(const cJSON *scene, const char *dir, char *err, size_t errlen)
+{
+    beam_params p;
+    beam_params_default(&p);
+    if (beam_params_from_json(scene, &p, err, errlen))
+        return 2;
+    beam_result r;
+    periodic_result pr, pr0;
+    memset(&pr, 0, sizeof pr);
+    memset(&pr0, 0, sizeof pr0);
+    int rc = beam_orbit_run(&p, &r, &pr, err, errlen);
+    if (rc == 0 && (p.outputs & BEAM_OUT_DECAY_LENGTH_RATIO)) {
+        /* the E_L = E_R reference on its own orbit */
+        beam_params q = p;
+        if (q.law.kind != FIL_LAW_UNIFORM) {
+            q.law.kind = FIL_LAW_UNIFORM;
+            q.law.E = p.law.E_R;
+        }
+        q.outputs = BEAM_OUT_DECAY_LENGTH;
+        beam_result r0;
+        rc = beam_orbit_run(&q, &r0, &pr0, err, errlen);
+        if (rc == 0) {
+            r.decay_length_0 = r0.decay_length;
+            r.decay_length_ratio = r.decay_length / r0.decay_length;
+            r.decay_length_0_l2 = r0.decay_length_l2;
+            r.decay_length_ratio_l2 = r.decay_length_l2 / r0.decay_length_l2;
+        }
+        beam_result_free(&r0);
+    }
+    if (rc == 0 && beam_report_write(dir, &p, &r, scene, err, errlen))
+        rc = 1;
+    /* summary.json again, with the orbit's record */
+    cJSON *sum = rc == 0 ? beam_report_summary(&p, &r, scene) : cJSON_CreateObject();
+    cJSON_AddItemToObject(sum, "periodic", periodic_report_json(&pr));
+    if (pr0.orbit)
+        cJSON_AddItemToObject(sum, "periodic_reference", periodic_report_json(&pr0));
+    char path[4096];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *txt = cJSON_Print(sum);
+    FILE *f = txt ? fopen(path, "w") : NULL;
+    if (!f || fputs(txt, f) < 0 || fputc('\n', f) == EOF) {
+        if (rc == 0)
+            snprintf(err, errlen, "%s: cannot write", path);
+        rc = 1;
+    }
+    if (f && fclose(f) && rc == 0) {
+        snprintf(err, errlen, "%s: cannot write", path);
+        rc = 1;
+    }
+    cJSON_free(txt);
+    cJSON_Delete(sum);
+    beam_result_free(&r);
+    periodic_result_free(&pr);
+    periodic_result_free(&pr0);
+    return rc;
+}
