@@ -3,6 +3,7 @@
 
 #include "bench_beam.h"
 #include "bench_links.h"
+#include "bench_periodic.h"
 #include "bench_util.h"
 #include "beam.h"
 #include "sim.h"
@@ -596,6 +597,8 @@ int bench_suite(int argc, char **argv, bench_set set)
         if (set != BENCH_SET_LINKS)
             target_beam(&s);
     }
+    if (set == BENCH_SET_ALL)
+        bench_periodic(&s.t, s.out, (int)s.mode);
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");
     skips(&s, set);

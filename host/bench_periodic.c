@@ -1,0 +1,182 @@
+/* bench_periodic.c: Newton on the period map against spin-up (see bench_periodic.h). */
+#include "bench_periodic.h"
+
+#include "bench_links.h"
+#include "periodic.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The spin-up: from rest at t = 0 with until_periodic (period-to-period difference of the
+ * samples, relative, to tol), at most cap periods; final state into out. */
+static int links_spinup(sim_model *m, double tol, int cap, double *out, int *periods, double *wall,
+                        int *converged)
+{
+    m->until_periodic = 1;
+    m->periodic_tol = tol;
+    m->periods = cap;
+    m->samples_per_period = 4;
+    sim_data *d = sim_data_new(m);
+    if (!d)
+        return -1;
+    sim_run_info ri;
+    double w0 = bench_wall_now();
+    sim_status st = sim_run(d, NULL, &ri);
+    *wall = bench_wall_now() - w0;
+    *periods = ri.periods_run;
+    *converged = ri.stopped_periodic;
+    memcpy(out, sim_alpha(d), (m->fil.n_links - 1) * sizeof(double));
+    sim_data_free(d);
+    return st == SIM_OK ? 0 : -1;
+}
+
+/* mu_max at the orbit (Arnoldi, 4 directions), untimed. */
+static void multipliers(const sim_model *m, const beam_params *p, periodic_result *r)
+{
+    if (r->status != PERIODIC_OK)
+        return;
+    periodic_problem pb;
+    char err[256];
+    void *ctx = m ? periodic_links_ctx_new(m, &pb) : periodic_beam_ctx_new(p, &pb, err, sizeof err);
+    if (!ctx)
+        return;
+    periodic_opts o;
+    periodic_opts_default(&o);
+    o.floquet = 4;
+    periodic_floquet(&pb, &o, r->orbit, NULL, r);
+    if (m)
+        periodic_links_ctx_free(ctx);
+    else
+        periodic_beam_ctx_free(ctx);
+}
+
+static double diff_inf(const double *a, const double *b, size_t n)
+{
+    double s = 0.0;
+    for (size_t i = 0; i < n; i++)
+        s = fmax(s, fabs(a[i] - b[i]));
+    return s;
+}
+
+static void add_rows(bench_table *t, FILE *out, const char *model, const periodic_result *r,
+                     double wall_newton, int periods, double err, double wall_spin, int converged,
+                     int ok_spin)
+{
+    bench_row a = bench_row_make("orbit", model, "newton", (double)r->maps);
+    a.err = r->residual;
+    a.time = wall_newton;
+    a.steps = r->iterations;
+    a.ok = r->status == PERIODIC_OK;
+    snprintf(a.note, sizeof a.note, "mu %.4f", r->mu_max);
+    bench_table_add(t, &a);
+    bench_row b = bench_row_make("orbit", model, "spinup", (double)periods);
+    b.err = err;
+    b.time = wall_spin;
+    b.ratio = wall_spin / wall_newton;
+    b.ok = ok_spin;
+    snprintf(b.note, sizeof b.note, "%s", converged ? "periodic" : "cap reached");
+    bench_table_add(t, &b);
+    fprintf(out,
+            "%-24s newton %3d it %5ld maps %9.3f s  residual %.1e  |mu_max| %.5f (%.1f periods)\n",
+            model, r->iterations, r->maps, wall_newton, r->residual, r->mu_max,
+            r->relax_time / r->period);
+    fprintf(out, "%-24s spinup %5d periods%s %9.3f s  |spin-up - orbit| %.1e  ratio %.1f\n", "",
+            periods, converged ? "" : " (cap)", wall_spin, err, wall_spin / wall_newton);
+    fflush(out);
+}
+
+static void links_case(bench_table *t, FILE *out, size_t N, double E_R, double ratio, int cap)
+{
+    sim_model m;
+    if (bench_links_paper_model(&m, N, ratio > 1.0 ? 1 : 0, E_R, ratio))
+        return;
+    m.rtol = 1e-10;
+    m.atol = 1e-12;
+    char model[48];
+    snprintf(model, sizeof model, "N=%zu E_R=%.2g r=%g", N, E_R, ratio);
+    periodic_opts o;
+    periodic_opts_default(&o);
+    o.tol = 1e-10;
+    o.floquet = 0; /* timed: the orbit alone */
+    periodic_result r;
+    periodic_links(&m, &o, NULL, &r);
+    double wn = r.wall_s;
+    multipliers(&m, NULL, &r);
+    double *a = malloc(N * sizeof(double));
+    int periods = 0, conv = 0;
+    double ws = NAN;
+    int ok = a && links_spinup(&m, 1e-8, cap, a, &periods, &ws, &conv) == 0;
+    double err = ok && r.status == PERIODIC_OK ? diff_inf(a, r.orbit, N - 1) : NAN;
+    add_rows(t, out, model, &r, wn, periods, err, ws, conv, ok);
+    free(a);
+    periodic_result_free(&r);
+    sim_model_free(&m);
+}
+
+static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int cap)
+{
+    beam_params p;
+    beam_params_default(&p);
+    p.grid = grid;
+    p.order = 4;
+    if (ratio > 1.0) {
+        p.law.kind = FIL_LAW_TANH_SECANT;
+        p.law.E_R = 1e-4;
+        p.law.E_L = 1e-4 * ratio;
+        p.law.eps = 0.1;
+    } else {
+        p.law.kind = FIL_LAW_UNIFORM;
+        p.law.E = 1e-4;
+    }
+    p.rtol = 1e-10;
+    p.atol = 1e-14;
+    char model[48];
+    snprintf(model, sizeof model, "beam g%zu r=%g", grid, ratio);
+    periodic_opts o;
+    periodic_opts_default(&o);
+    o.tol = 1e-11; /* the orbit's y is ~0.03: 1e-11 absolute is ~1e-9 relative */
+    o.floquet = 0;
+    periodic_result r;
+    periodic_beam(&p, &o, NULL, &r);
+    double wn = r.wall_s;
+    multipliers(NULL, &p, &r);
+    /* the spin-up through beam_run with until_periodic, only the tip observer */
+    p.until_periodic = 1;
+    p.periodic_tol = 1e-8;
+    p.periods = cap;
+    p.samples_per_period = 8;
+    p.outputs = BEAM_OUT_TIP;
+    beam_result br;
+    char err[256];
+    double w0 = bench_wall_now();
+    int ok = beam_run(&p, NULL, &br, err, sizeof err) == 0;
+    double ws = bench_wall_now() - w0;
+    /* the spin-up's last state is not kept by beam_run: compare the tip at the last sample
+     * (t = periods T) with the orbit's tip */
+    double e = NAN;
+    if (ok && r.status == PERIODIC_OK && br.ntip > 0)
+        e = fabs(br.tip_y[br.ntip - 1] - r.orbit[grid - 2]);
+    add_rows(t, out, model, &r, wn, br.periods_run, e, ws, br.converged, ok);
+    beam_result_free(&br);
+    periodic_result_free(&r);
+}
+
+void bench_periodic(bench_table *t, FILE *out, int mode)
+{
+    fprintf(out, "\nperiodic orbits: Newton on the period map vs spin-up from rest with "
+                 "until_periodic (1e-8), rtol 1e-10, wall s\n");
+    if (mode == 0) {
+        links_case(t, out, 10, 1.6e-3, 10.0, 200);
+        beam_case(t, out, 21, 10.0, 10);
+        return;
+    }
+    int cap = mode == 1 ? 300 : 5000;
+    static const double ers[] = { 1e-4, 4e-4, 1.6e-3 };
+    static const double ratios[] = { 1.0, 10.0 };
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 2; j++)
+            links_case(t, out, 40, ers[i], ratios[j], cap);
+    beam_case(t, out, 201, 1.0, cap);
+    beam_case(t, out, 201, 10.0, cap);
+}
