@@ -157,6 +157,48 @@ static void check_case(const char *name, fil_law_kind kind, double E_R, double r
     sim_model_free(&m);
 }
 
+/* The rig's locking hinges (events switch joint modes inside the period): the difference
+ * quotients of the whole period map carry the events' jumps, so Newton converges as for the
+ * smooth laws; the orbit equals a spin-up and mu_max its measured decay. */
+static void check_hinges(void)
+{
+    static const double h[4] = { 0.012, 0.016, 0.016, 0.016 };
+    sim_model m;
+    sim_model_init(&m, 4);
+    for (size_t k = 0; k < 4; k++) {
+        double lg = log(2.0 * h[k] / 0.002);
+        m.h[k] = h[k];
+        m.c_n[k] = 4.0 * PI * 1.4 / (lg + 0.5);
+        m.c_t[k] = 2.0 * PI * 1.4 / (lg - 0.5);
+    }
+    m.fil.law.kind = FIL_LAW_UNIFORM;
+    m.fil.law.E = 0.0;
+    m.fil.limits = FIL_LIMITS_EVENTS;
+    m.fil.alpha_min = -PI / 2;
+    m.fil.alpha_max = 0.0;
+    m.drive.period = 10.0;
+    m.rtol = 1e-10;
+    m.atol = 1e-12;
+    fil_model_prepare(&m.fil);
+    periodic_opts o;
+    periodic_opts_default(&o);
+    o.tol = 1e-10;
+    o.floquet = 3;
+    periodic_result r;
+    CHECK(periodic_links(&m, &o, NULL, &r) == PERIODIC_OK);
+    double a[3], diffs[400];
+    int P = spinup(&m, 400, a, diffs);
+    int cnt = 0;
+    double rate = decay_rate(diffs, P, 1e-9, 1e-4, &cnt);
+    printf("rig (hinges): %d Newton iterations, %ld maps, residual %.1e; |orbit - spin-up| %.1e "
+           "after %d periods; decay %.4f vs |mu_max| %.4f\n",
+           r.iterations, r.maps, r.residual, diff_inf(a, r.orbit, 3), P, rate, r.mu_max);
+    CHECK(diff_inf(a, r.orbit, 3) < 1e-8);
+    CHECK(cnt >= 2 && fabs(rate - r.mu_max) < 0.1 * r.mu_max);
+    periodic_result_free(&r);
+    sim_model_free(&m);
+}
+
 static void check_failures(void)
 {
     sim_model m;
@@ -194,6 +236,7 @@ int main(void)
 {
     check_case("uniform E = 1e-3", FIL_LAW_UNIFORM, 1e-3, 1.0);
     check_case("tanh-secant E_R = 1e-3, E_L/E_R = 10", FIL_LAW_TANH_SECANT, 1e-3, 10.0);
+    check_hinges();
     check_failures();
     return test_summary();
 }
