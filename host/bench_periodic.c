@@ -86,18 +86,19 @@ static void add_rows(bench_table *t, FILE *out, const char *model, const periodi
     fflush(out);
 }
 
-static void links_case(bench_table *t, FILE *out, size_t N, double E_R, double ratio, int cap)
+static void links_case(bench_table *t, FILE *out, size_t N, double E_R, double ratio, int cap,
+                       double rtol)
 {
     sim_model m;
     if (bench_links_paper_model(&m, N, ratio > 1.0 ? 1 : 0, E_R, ratio))
         return;
-    m.rtol = 1e-10;
-    m.atol = 1e-12;
+    m.rtol = rtol;
+    m.atol = rtol * 1e-2;
     char model[48];
     snprintf(model, sizeof model, "N=%zu E_R=%.2g r=%g", N, E_R, ratio);
     periodic_opts o;
     periodic_opts_default(&o);
-    o.tol = 1e-10;
+    o.tol = rtol;
     o.floquet = 0; /* timed: the orbit alone */
     periodic_result r;
     periodic_links(&m, &o, NULL, &r);
@@ -114,7 +115,7 @@ static void links_case(bench_table *t, FILE *out, size_t N, double E_R, double r
     sim_model_free(&m);
 }
 
-static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int cap)
+static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int cap, double rtol)
 {
     beam_params p;
     beam_params_default(&p);
@@ -129,13 +130,13 @@ static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int 
         p.law.kind = FIL_LAW_UNIFORM;
         p.law.E = 1e-4;
     }
-    p.rtol = 1e-10;
-    p.atol = 1e-14;
+    p.rtol = rtol;
+    p.atol = rtol * 1e-4;
     char model[48];
     snprintf(model, sizeof model, "beam g%zu r=%g", grid, ratio);
     periodic_opts o;
     periodic_opts_default(&o);
-    o.tol = 1e-11; /* the orbit's y is ~0.03: 1e-11 absolute is ~1e-9 relative */
+    o.tol = rtol * 0.1; /* the orbit's y is ~0.03: 0.1 rtol absolute is ~3 rtol relative */
     o.floquet = 0;
     periodic_result r;
     periodic_beam(&p, &o, NULL, &r);
@@ -165,10 +166,10 @@ static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int 
 void bench_periodic(bench_table *t, FILE *out, int mode)
 {
     fprintf(out, "\nperiodic orbits: Newton on the period map vs spin-up from rest with "
-                 "until_periodic (1e-8), rtol 1e-10, wall s\n");
-    if (mode == 0) {
-        links_case(t, out, 10, 1.6e-3, 10.0, 200);
-        beam_case(t, out, 21, 10.0, 10);
+                 "until_periodic (1e-8), rtol 1e-10 (smoke 1e-8), wall s\n");
+    if (mode == 0) { /* seconds: rtol 1e-8, a small filament, a coarse beam */
+        links_case(t, out, 6, 1.6e-3, 10.0, 60, 1e-8);
+        beam_case(t, out, 21, 10.0, 5, 1e-8);
         return;
     }
     int cap = mode == 1 ? 300 : 5000;
@@ -176,7 +177,7 @@ void bench_periodic(bench_table *t, FILE *out, int mode)
     static const double ratios[] = { 1.0, 10.0 };
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 2; j++)
-            links_case(t, out, 40, ers[i], ratios[j], cap);
-    beam_case(t, out, 201, 1.0, cap);
-    beam_case(t, out, 201, 10.0, cap);
+            links_case(t, out, 40, ers[i], ratios[j], cap, 1e-10);
+    beam_case(t, out, 201, 1.0, cap, 1e-10);
+    beam_case(t, out, 201, 10.0, cap, 1e-10);
 }
