@@ -10,7 +10,7 @@
 
 /* The spin-up: from rest at t = 0 with until_periodic (period-to-period difference of the
  * samples, relative, to tol), at most cap periods; final state into out. */
-static int links_spinup(sim_model *m, double tol, int cap, double *out, int *periods, double *wall,
+static int links_spinup(sim_model *m, double tol, int cap, double *out, int *periods, double *cpu,
                         int *converged)
 {
     m->until_periodic = 1;
@@ -21,9 +21,9 @@ static int links_spinup(sim_model *m, double tol, int cap, double *out, int *per
     if (!d)
         return -1;
     sim_run_info ri;
-    double w0 = bench_wall_now();
+    double c0 = bench_cpu_now();
     sim_status st = sim_run(d, NULL, &ri);
-    *wall = bench_wall_now() - w0;
+    *cpu = bench_cpu_now() - c0;
     *periods = ri.periods_run;
     *converged = ri.stopped_periodic;
     memcpy(out, sim_alpha(d), (m->fil.n_links - 1) * sizeof(double));
@@ -59,30 +59,48 @@ static double diff_inf(const double *a, const double *b, size_t n)
     return s;
 }
 
+/* Rows and text for one case: times are CPU seconds (robust on a shared machine). When the
+ * spin-up stopped at its cap, the periods it would still need are predicted from its distance
+ * to the orbit and mu_max, ln(err / 1e-8) / ln(1 / mu_max), and the time extrapolated at its
+ * measured cost per period (marked "extrapolated"). */
 static void add_rows(bench_table *t, FILE *out, const char *model, const periodic_result *r,
-                     double wall_newton, int periods, double err, double wall_spin, int converged,
+                     double cpu_newton, int periods, double err, double cpu_spin, int converged,
                      int ok_spin)
 {
+    double need = periods, cpu_need = cpu_spin;
+    if (!converged && isfinite(err) && err > 1e-8 && r->mu_max < 1.0 && periods > 0) {
+        need = periods + log(err / 1e-8) / log(1.0 / r->mu_max);
+        cpu_need = cpu_spin / periods * need;
+    }
     bench_row a = bench_row_make("orbit", model, "newton", (double)r->maps);
     a.err = r->residual;
-    a.time = wall_newton;
+    a.time = cpu_newton;
+    a.cpu = cpu_newton;
     a.steps = r->iterations;
     a.ok = r->status == PERIODIC_OK;
     snprintf(a.note, sizeof a.note, "mu %.4f", r->mu_max);
     bench_table_add(t, &a);
     bench_row b = bench_row_make("orbit", model, "spinup", (double)periods);
     b.err = err;
-    b.time = wall_spin;
-    b.ratio = wall_spin / wall_newton;
+    b.time = cpu_spin;
+    b.cpu = cpu_need;
+    b.steps = need;
+    b.ratio = cpu_need / cpu_newton;
     b.ok = ok_spin;
-    snprintf(b.note, sizeof b.note, "%s", converged ? "periodic" : "cap reached");
+    snprintf(b.note, sizeof b.note, "%s", converged ? "periodic" : "cap: extrapolated");
     bench_table_add(t, &b);
     fprintf(out,
-            "%-24s newton %3d it %5ld maps %9.3f s  residual %.1e  |mu_max| %.5f (%.1f periods)\n",
-            model, r->iterations, r->maps, wall_newton, r->residual, r->mu_max,
+            "%-22s newton %2d it %4ld maps %8.2f cpu s  residual %.1e  |mu_max| %.5f (%.1f "
+            "periods)\n",
+            model, r->iterations, r->maps, cpu_newton, r->residual, r->mu_max,
             r->relax_time / r->period);
-    fprintf(out, "%-24s spinup %5d periods%s %9.3f s  |spin-up - orbit| %.1e  ratio %.1f\n", "",
-            periods, converged ? "" : " (cap)", wall_spin, err, wall_spin / wall_newton);
+    fprintf(out, "%-22s spinup %5d periods%s %8.2f cpu s  |spin-up - orbit| %.1e", "", periods,
+            converged ? "" : " (cap)", cpu_spin, err);
+    if (converged)
+        fprintf(out, "  ratio %.1f\n", cpu_spin / cpu_newton);
+    else
+        fprintf(out, "  -> to 1e-8: %.0f periods, %.1f cpu s (extrapolated), ratio %.1f\n", need,
+                cpu_need, cpu_need / cpu_newton);
     fflush(out);
 }
 
@@ -101,8 +119,9 @@ static void links_case(bench_table *t, FILE *out, size_t N, double E_R, double r
     o.tol = rtol;
     o.floquet = 0; /* timed: the orbit alone */
     periodic_result r;
+    double c0 = bench_cpu_now();
     periodic_links(&m, &o, NULL, &r);
-    double wn = r.wall_s;
+    double wn = bench_cpu_now() - c0;
     multipliers(&m, NULL, &r);
     double *a = malloc(N * sizeof(double));
     int periods = 0, conv = 0;
@@ -139,8 +158,9 @@ static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int 
     o.tol = rtol * 0.1; /* the orbit's y is ~0.03: 0.1 rtol absolute is ~3 rtol relative */
     o.floquet = 0;
     periodic_result r;
+    double c0 = bench_cpu_now();
     periodic_beam(&p, &o, NULL, &r);
-    double wn = r.wall_s;
+    double wn = bench_cpu_now() - c0;
     multipliers(NULL, &p, &r);
     /* the spin-up through beam_run with until_periodic, only the tip observer */
     p.until_periodic = 1;
@@ -150,9 +170,9 @@ static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int 
     p.outputs = BEAM_OUT_TIP;
     beam_result br;
     char err[256];
-    double w0 = bench_wall_now();
+    double w0 = bench_cpu_now();
     int ok = beam_run(&p, NULL, &br, err, sizeof err) == 0;
-    double ws = bench_wall_now() - w0;
+    double ws = bench_cpu_now() - w0;
     /* the spin-up's last state is not kept by beam_run: compare the tip at the last sample
      * (t = periods T) with the orbit's tip */
     double e = NAN;
@@ -166,13 +186,13 @@ static void beam_case(bench_table *t, FILE *out, size_t grid, double ratio, int 
 void bench_periodic(bench_table *t, FILE *out, int mode)
 {
     fprintf(out, "\nperiodic orbits: Newton on the period map vs spin-up from rest with "
-                 "until_periodic (1e-8), rtol 1e-10 (smoke 1e-8), wall s\n");
+                 "until_periodic (1e-8), rtol 1e-10 (smoke 1e-8), CPU s\n");
     if (mode == 0) { /* seconds: rtol 1e-8, a small filament, a coarse beam */
         links_case(t, out, 6, 1.6e-3, 10.0, 60, 1e-8);
         beam_case(t, out, 21, 10.0, 5, 1e-8);
         return;
     }
-    int cap = mode == 1 ? 300 : 5000;
+    int cap = mode == 1 ? 150 : 5000;
     static const double ers[] = { 1e-4, 4e-4, 1.6e-3 };
     static const double ratios[] = { 1.0, 10.0 };
     for (int i = 0; i < 3; i++)

@@ -2,13 +2,15 @@
  * the period map (sim/periodic.h) against a spin-up from rest with until_periodic, side by side
  * in one run, for the N-link filament (N = 40, A = pi/2, tanh-secant; E_R = 1e-4, 4e-4,
  * 1.6e-3 at E_L/E_R = 1 and 10) and the beam (grid 201, order 4, E_R = 1e-4 at E_L/E_R = 1,
- * 10). Rows: method "newton" (param = period maps, err = residual, time = s) and "spinup"
- * (param = periods, err = max |spin-up - Newton orbit|, time = s, ratio = spin-up time /
- * Newton time). Timings only: nothing here is a test.
+ * 10). Rows: method "newton" (param = period maps, err = residual, time = cpu = CPU s) and
+ * "spinup" (param = periods run, err = max |spin-up - Newton orbit| (beam: at the tip),
+ * time = CPU s; when the cap stopped it, steps = the periods predicted to reach 1e-8 from err
+ * and mu_max and cpu = the CPU time extrapolated to them; ratio = cpu / Newton's). CPU
+ * seconds, not wall: the machine is shared. Timings only: nothing here is a test.
  *
  * Contract: rows are appended to the caller's table and printed to out as they come. mode: 0
  * smoke (one small case each, seconds), 1 quick, 2 default, 3 full (the same cases; quick
- * caps the spin-up at fewer periods). */
+ * caps the spin-up at 150 periods, default at 5000). */
 #ifndef CILIUM_BENCH_PERIODIC_H
 #define CILIUM_BENCH_PERIODIC_H
 
