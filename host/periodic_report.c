@@ -8,10 +8,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-void periodic_report_opts(size_t n, double tol, periodic_opts *o)
+void periodic_report_opts(size_t n, double tol, double rtol, periodic_opts *o)
 {
     periodic_opts_default(o);
     o->tol = tol;
+    /* the quotients' increment above the integration noise: sqrt(rtol) (1e-3 at rtol 1e-6) */
+    o->dq = fmax(1e-6, sqrt(rtol));
     o->max_iters = 30;
     o->floquet = n <= 16 ? (int)n : 12; /* the full monodromy for small states, else Arnoldi */
 }
@@ -51,7 +53,7 @@ int periodic_report_links(FILE *log, sim_model *m, cJSON *sum, const char *key, 
                           double *t0)
 {
     periodic_opts o;
-    periodic_report_opts(m->fil.n_links - 1, m->periodic_tol, &o);
+    periodic_report_opts(m->fil.n_links - 1, m->periodic_tol, m->rtol, &o);
     periodic_status st = periodic_links(m, &o, NULL, r);
     cJSON *js = periodic_report_json(r);
     cJSON_AddItemToObject(sum, key, js);
@@ -90,7 +92,7 @@ static int beam_orbit_run(const beam_params *p, beam_result *res, periodic_resul
                           size_t errlen)
 {
     periodic_opts o;
-    periodic_report_opts(p->grid - 1, p->periodic_tol, &o);
+    periodic_report_opts(p->grid - 1, p->periodic_tol, p->rtol, &o);
     if (periodic_beam(p, &o, NULL, pr) != PERIODIC_OK) {
         snprintf(err, errlen, "run.mode periodic: %s", pr->msg);
         memset(res, 0, sizeof *res);

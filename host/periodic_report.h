@@ -17,8 +17,9 @@
 
 struct cJSON;
 
-/* The options `cilium sim` uses for a model of state size n with Newton tolerance tol. */
-void periodic_report_opts(size_t n, double tol, periodic_opts *o);
+/* The options `cilium sim` uses for a model of state size n with Newton tolerance tol,
+ * integrated at relative tolerance rtol (the quotients' increment is sqrt(rtol), >= 1e-6). */
+void periodic_report_opts(size_t n, double tol, double rtol, periodic_opts *o);
 
 /* The result as a cJSON object (caller deletes). */
 struct cJSON *periodic_report_json(const periodic_result *r);

@@ -48,7 +48,8 @@ typedef struct {
     double tol;         /* target max_i |P(u)_i - u_i| (the model's units), > 0 */
     int max_iters;      /* Newton iterations, >= 1 */
     int spinup_periods; /* periods from rest for the initial guess when none is given, >= 0 */
-    double dq;          /* relative increment of the difference quotients, > 0 */
+    double dq;          /* relative increment of the difference quotients, in (0, 1): keep it
+                         * well above the period map's noise, about sqrt(rtol) */
     int krylov_dim;     /* SPGMR's maximum Krylov dimension, >= 1 */
     int floquet;        /* 0: none; > 0: multipliers from at most this many directions (the
                          * full monodromy when >= n, else Arnoldi Ritz values) */
