@@ -68,7 +68,9 @@ static void add_rows(bench_table *t, FILE *out, const char *model, const periodi
                      int ok_spin)
 {
     double need = periods, cpu_need = cpu_spin;
-    if (!converged && isfinite(err) && err > 1e-8 && r->mu_max < 1.0 && periods > 0) {
+    if (r->status != PERIODIC_OK)
+        need = cpu_need = NAN;
+    else if (!converged && isfinite(err) && err > 1e-8 && r->mu_max < 1.0 && periods > 0) {
         need = periods + log(err / 1e-8) / log(1.0 / r->mu_max);
         cpu_need = cpu_spin / periods * need;
     }
@@ -96,7 +98,9 @@ static void add_rows(bench_table *t, FILE *out, const char *model, const periodi
             r->relax_time / r->period);
     fprintf(out, "%-22s spinup %5d periods%s %8.2f cpu s  |spin-up - orbit| %.1e", "", periods,
             converged ? "" : " (cap)", cpu_spin, err);
-    if (converged)
+    if (r->status != PERIODIC_OK)
+        fprintf(out, "  no ratio: Newton failed (%s)\n", r->msg);
+    else if (converged)
         fprintf(out, "  ratio %.1f\n", cpu_spin / cpu_newton);
     else
         fprintf(out, "  -> to 1e-8: %.0f periods, %.1f cpu s (extrapolated), ratio %.1f\n", need,
