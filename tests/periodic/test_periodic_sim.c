@@ -167,5 +167,8 @@ int main(void)
     test_links();
     test_beam();
     test_errors();
+    char cmd[320];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    CHECK(system(cmd) == 0);
     return test_summary();
 }
