@@ -38,8 +38,8 @@ find_package(SUNDIALS 6 REQUIRED CONFIG)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-# Dense linear algebra (the analytic Jacobian's LU, the Stokeslet model's resistance): LAPACKE
-# over OpenBLAS; the Stokeslet pair sums with OpenMP.
+# Dense linear algebra (the analytic Jacobian's LU, the Stokeslet model's resistance, the
+# Floquet multipliers): LAPACKE over OpenBLAS; the Stokeslet pair sums with OpenMP.
 pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke openblas)
 pkg_check_modules(BLAS REQUIRED IMPORTED_TARGET blas)
 find_package(OpenMP REQUIRED COMPONENTS C)

@@ -5,6 +5,7 @@
 #include "bench_beam.h"
 #include "bench_links.h"
 #include "bench_speed.h"
+#include "bench_periodic.h"
 #include "bench_util.h"
 #include "beam.h"
 #include "sim.h"
@@ -608,6 +609,8 @@ int bench_suite(int argc, char **argv, bench_set set)
     }
     if (set != BENCH_SET_BEAM)
         bench_hydro(&s.t, s.out, s.mode == MODE_SMOKE);
+    if (set == BENCH_SET_ALL)
+        bench_periodic(&s.t, s.out, (int)s.mode);
     fprintf(s.out, "\nskips (on vs off: same answer, less time)\n");
     bench_print_header(s.out, "skip");
     skips(&s, set);

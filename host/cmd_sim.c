@@ -4,6 +4,7 @@
 #include "cmd_sim.h"
 
 #include "beam_report.h"
+#include "periodic_report.h"
 
 #include "plot.h"
 #include "scene.h"
@@ -101,6 +102,35 @@ static FILE *open_csv(FILE *log, const char *dir, const char *name, const char *
     return f;
 }
 
+/* run.mode periodic: the symmetric reference starts on its own orbit too. */
+typedef struct {
+    FILE *log;
+    cJSON *sum;
+    int periodic;
+    periodic_result pr;
+} ref_start_ctx;
+
+static int ref_start(void *ctx, sim_model *ref, double *t0, const double **alpha0, char *why,
+                     size_t whylen)
+{
+    ref_start_ctx *c = ctx;
+    if (!c->periodic)
+        return 0;
+    /* the reference's orbit; the reference then runs one period from it */
+    if (periodic_report_links(c->log, ref, c->sum, "periodic_reference", &c->pr, t0)) {
+        snprintf(why, whylen, "symmetric reference: %s", c->pr.msg);
+        return -1;
+    }
+    *alpha0 = c->pr.orbit;
+    return 0;
+}
+
+static void ref_end(void *ctx)
+{
+    ref_start_ctx *c = ctx;
+    periodic_result_free(&c->pr);
+}
+
 static void add_stats(cJSON *js, sim_data *d, const sim_run_info *info)
 {
     sim_stats s;
@@ -193,10 +223,19 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     if (outs & SCENE_OUT_PLOTS)
         o.plot = plot_series_new(&m);
 
+    /* run.mode periodic: the orbit first (it sets the model to one period from the orbit),
+     * then the run, whose data copies the model as it then is */
+    periodic_result pr;
+    memset(&pr, 0, sizeof pr);
+    double t0 = 0.0;
+    int pfail = info->periodic && periodic_report_links(log, &m, sum, "periodic", &pr, &t0);
     sim_data *d = sim_data_new(&m);
     sim_observer ob = { obs_sample, obs_end_period, &o };
     sim_run_info ri;
-    sim_status st = d ? sim_run(d, &ob, &ri) : SIM_ERR_NOMEM;
+    memset(&ri, 0, sizeof ri);
+    sim_status st = pfail ? SIM_ERR_SOLVER
+                    : d   ? sim_run_from(d, t0, pr.orbit, &ob, &ri)
+                          : SIM_ERR_NOMEM;
     FILE *files[] = { o.tip, o.shape, o.curv, o.pin, o.energy };
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
         if (files[i])
@@ -210,7 +249,10 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     cJSON_AddNumberToObject(run, "t_end", ri.t_end);
     cJSON_AddStringToObject(run, "status", st == SIM_OK ? "ok" : "failed");
     if (st != SIM_OK)
-        cJSON_AddStringToObject(run, "error", d ? sim_data_error(d) : "out of memory");
+        cJSON_AddStringToObject(run, "error",
+                                pfail ? pr.msg
+                                : d   ? sim_data_error(d)
+                                      : "out of memory");
     cJSON *stats = cJSON_AddObjectToObject(sum, "stats");
     if (d)
         add_stats(stats, d, &ri);
@@ -241,7 +283,8 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
         if (outs & SCENE_OUT_K) {
             /* the symmetric reference: the analysis stage in sim/ (sim_reference.c) */
             sim_reference ref;
-            switch (sim_reference_run(&m, &o.an, &ref)) {
+            ref_start_ctx refctx = { log, sum, info->periodic, { 0 } };
+            switch (sim_reference_run_from(&m, &o.an, ref_start, ref_end, &refctx, &ref)) {
             case SIM_REF_FAILED:
                 fprintf(log, "cilium sim: %s\n", ref.error);
                 rc = 1;
@@ -269,7 +312,10 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     }
     if (st != SIM_OK)
         fprintf(log, "cilium sim: %s: run failed: %s (partial outputs in %s)\n", scene_path,
-                d ? sim_data_error(d) : "out of memory", dir);
+                pfail ? pr.msg
+                : d   ? sim_data_error(d)
+                      : "out of memory",
+                dir);
     if (o.plot && st == SIM_OK) {
         char perr[256];
         if (plot_series_write(o.plot, &m, dir, perr, sizeof perr)) {
@@ -286,6 +332,7 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     sim_data_free(d);
     sim_analysis_free(&o.an);
     free(o.x);
+    periodic_result_free(&pr);
     sim_model_free(&m);
     return rc;
 }
@@ -309,7 +356,8 @@ int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
         rc = sim_links(log, name, tree, &info, dir);
         break;
     case SCENE_MODEL_BEAM:
-        rc = beam_report_run_scene(tree, dir, NULL, err, sizeof err);
+        rc = info.periodic ? periodic_report_beam_scene(tree, dir, err, sizeof err)
+                           : beam_report_run_scene(tree, dir, NULL, err, sizeof err);
         if (rc != 0)
             fprintf(log, "cilium sim: %s: %s\n", name, err);
         break;

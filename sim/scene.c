@@ -542,7 +542,6 @@ static int check_relations(vctx *v, const cJSON *t, unsigned ctx, scene_info *in
             return fail(v, required[i], "missing (required here)");
     }
 
-
     /* the law */
     if (ctx & (SCENE_C_SECANT | SCENE_C_TANGENT)) {
         double eL = num(t, "filament.stiffness.E_L", beam),
@@ -702,6 +701,7 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
     info->si = (ctx & SCENE_C_SI) != 0;
     info->context = ctx;
     info->outputs = output_bits(t, beam);
+    info->periodic = !strcmp(selector(t, "run.mode", beam), "periodic");
     return 0;
 }
 

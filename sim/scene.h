@@ -45,6 +45,7 @@ typedef struct {
     unsigned context;     /* SCENE_C_* bits (scene_schema.h): model, units, law, limits, drag */
     unsigned outputs;     /* SCENE_OUT_* (links) or BEAM_OUT_* (beam) */
     int secant_ill_posed; /* tanh-secant with E_L/E_R above FIL_LAW_SECANT_RATIO_LIMIT */
+    int periodic;         /* run.mode "periodic": the orbit by Newton first (docs/periodic.md) */
 } scene_info;
 
 /* Read FILE, apply the overrides ("key.path=value", typed by the key: a number, true/false,

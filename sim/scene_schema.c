@@ -26,6 +26,7 @@ static const char *const method_names[] = { "events", "penalty", NULL };
 static const char *const coef_names[] = { "slender", "ratio", NULL };
 static const char *const profile_names[] = { "sine", "sweep", "sampled", NULL };
 static const char *const fluid_model_names[] = { "rft", "stokeslets", NULL };
+static const char *const run_mode_names[] = { "spinup", "periodic", NULL };
 static const char *const linear_names[] = { "auto", "dense", "band", "elastic", NULL };
 static const char *const links_outputs[] = { "tip",       "shape", "curvature", "K",
                                              "pin_force", "plots", "energy",    NULL };
@@ -196,6 +197,10 @@ const scene_key scene_schema[] = {
     { "run.periodic_tol", SCENE_T_NUMBER, "", "", ANY, NUM(1e-6), NUM(1e-8),
       (SCENE_R_LO | SCENE_R_LO_OPEN | SCENE_R_HI | SCENE_R_HI_OPEN), 0.0, 1.0, NULL, NULL,
       "relative difference of two periods that counts as periodic" },
+    { "run.mode", SCENE_T_STRING, "", "", ANY, TEXT("spinup"), TEXT("spinup"), NORANGE,
+      run_mode_names, NULL,
+      "spinup: from rest for run.periods; periodic: the periodic orbit by Newton on the period "
+      "map first (run.periodic_tol its residual), then one period from it (docs/periodic.md)" },
 
     { "outputs", SCENE_T_NAMES, "", "", ANY, TEXT("[\"tip\"]"),
       TEXT("[\"tip\",\"envelope\",\"decay_length\"]"), NORANGE, links_outputs, beam_outputs,

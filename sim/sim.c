@@ -68,6 +68,8 @@ struct sim_data {
     double root_t;
     double zeno_t;
     long zeno_count;
+    void (*event_hook)(void *ctx, sim_data *d);
+    void *event_ctx;
     char err[320];
     double *hwork;  /* hydro_fil_work_size doubles when m->hydro.on */
     char hmsg[200]; /* why a Stokeslet solve failed (contact, not definite) */
@@ -779,6 +781,8 @@ sim_status sim_step2(sim_data *d, double t_next)
             sim_status st = handle_event(d);
             if (st != SIM_OK)
                 return st;
+            if (d->event_hook)
+                d->event_hook(d->event_ctx, d);
             continue;
         }
         if (flag < 0 && d->hmsg[0]) {
@@ -872,6 +876,8 @@ static int pending_root(sim_data *d, double t_end, const double *ts, size_t nts,
         f(ctx, d, *k);
     d->root_pending = 0;
     *st = handle_event(d);
+    if (*st == SIM_OK && d->event_hook)
+        d->event_hook(d->event_ctx, d);
     return *st == SIM_OK ? 0 : -1;
 }
 
@@ -947,6 +953,12 @@ sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_
             d->root_t = tret;
         }
     }
+}
+
+void sim_set_event_hook(sim_data *d, void (*hook)(void *ctx, sim_data *d), void *ctx)
+{
+    d->event_hook = hook;
+    d->event_ctx = ctx;
 }
 
 double sim_time(const sim_data *d)

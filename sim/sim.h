@@ -141,6 +141,9 @@ sim_status sim_step2(sim_data *d, double t_next);
 typedef void (*sim_sample_fn)(void *ctx, sim_data *d, size_t k);
 sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_t nts,
                              sim_sample_fn f, void *ctx);
+/* Called after every joint event inside sim_step2 (modes switched, CVODE restarted; sim_time
+ * is the event time), e.g. to split a quadrature at the event. NULL: none (the default). */
+void sim_set_event_hook(sim_data *d, void (*hook)(void *ctx, sim_data *d), void *ctx);
 
 /* Drive angle and rate at time t (the profile; no measurement). */
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta);
@@ -182,6 +185,12 @@ typedef struct {
 /* Run the model from straight at t = 0 for m->periods periods (or until periodic). */
 sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info);
 
+/* The same from joint angles alpha0 [N-1] (NULL: straight) at t0: output times t0 + (period
+ * spp + sample) T / spp (e.g. one period from a periodic orbit). sim_run is sim_run_from(d, 0,
+ * NULL, ...). */
+sim_status sim_run_from(sim_data *d, double t0, const double *alpha0, const sim_observer *obs,
+                        sim_run_info *info);
+
 /* ---- per-period analysis (sim_analysis.c): an observer for the metrics ---- */
 
 /* Accumulates, over each period, max_t |kappa_i| per joint, the mean of |F_pin| (periodic
@@ -208,6 +217,34 @@ void sim_analysis_free(sim_analysis *a);
 /* The observer callbacks (ctx = the sim_analysis). */
 void sim_analysis_sample(void *ctx, sim_data *d, int period, int sample, double t);
 void sim_analysis_end_period(void *ctx, sim_data *d, int period);
+
+/* Period averages as integrals (sim_analysis.c): over [t0, t0 + T] from joint angles alpha0
+ * [N-1] at t0, the period cut into `intervals` equal parts and, inside them, at every joint event
+ * (found in a first pass through sim_set_event_hook, then the interval is integrated again piece
+ * by piece from its start); every smooth piece gets 4-point Gauss-Legendre, so the jumps of the
+ * forces at hinge lock and unlock cost no accuracy. Its own sim_data; the model is read-only. */
+typedef struct {
+    double pin_force_mean;   /* (1/T) int |F_pin| dt: the paper's Fbar */
+    double pump_force[2];    /* (1/T) int F_pin dt: the mean force on the fluid */
+    double torque_mean;      /* (1/T) int M_act dt */
+    double torque_abs_mean;  /* (1/T) int |M_act| dt (not in the refinement test) */
+    double power_mean;       /* (1/T) int M_act dtheta0 dt: the mean input power */
+    double dissipation_mean; /* (1/T) int D dt */
+    double elastic_mean;     /* (1/T) int P_el dt: 0 on a periodic orbit */
+    long events;             /* joint events inside the period */
+    int pieces;              /* smooth pieces integrated */
+    int intervals;           /* equal intervals of the result */
+    double refine_diff;      /* relative difference to the result with half the intervals (tol
+                              * > 0), else 0 */
+} sim_period_means;
+
+/* tol > 0: the intervals are doubled until two successive results agree to tol relative (each
+ * mean against its own scale: Fbar, mean |M_act|, dissipation); the tanh laws' transitions at
+ * eps = 0.1 need several hundred intervals. tol <= 0: `intervals` as given. 0, or -1 with a
+ * message in err (integration failure, no memory, intervals < 1, no agreement after 2^8
+ * doublings). */
+int sim_period_means_compute(const sim_model *m, double t0, const double *alpha0, int intervals,
+                             double tol, sim_period_means *out, char *err, size_t errlen);
 
 /* K = integral r(s) ds, r = kmax / kmax_sym per joint at s_i = x_{i+1} arclength (trapezoid
  * over the joints, r extended flat to s = 0 and s = L), K_max = max r, s_max its arclength
@@ -242,5 +279,16 @@ typedef struct {
 /* Run the reference of m (same periods, samples and stopping rule) and compare it with the
  * main run's analysis (its last complete period). Returns out->status. */
 int sim_reference_run(const sim_model *m, const sim_analysis *main_run, sim_reference *out);
+
+/* The same, starting the reference where start says (e.g. on its own periodic orbit):
+ * start(ctx, ref, &t0, &alpha0) returns 0 with the start time and joint angles [N-1] (alpha0
+ * NULL: straight; it must stay valid until end(ctx) is called after the run), and may change
+ * the reference model's run settings (periods, until_periodic) before it runs; or -1 with
+ * the message in why. start NULL: sim_reference_run. */
+typedef int (*sim_reference_start)(void *ctx, sim_model *ref, double *t0, const double **alpha0,
+                                   char *why, size_t whylen);
+int sim_reference_run_from(const sim_model *m, const sim_analysis *main_run,
+                           sim_reference_start start, void (*end)(void *ctx), void *ctx,
+                           sim_reference *out);
 
 #endif

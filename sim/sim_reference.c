@@ -22,6 +22,13 @@ int sim_reference_model(const sim_model *m, sim_model *ref)
 
 int sim_reference_run(const sim_model *m, const sim_analysis *main_run, sim_reference *out)
 {
+    return sim_reference_run_from(m, main_run, NULL, NULL, NULL, out);
+}
+
+int sim_reference_run_from(const sim_model *m, const sim_analysis *main_run,
+                           sim_reference_start start, void (*end)(void *ctx), void *ctx,
+                           sim_reference *out)
+{
     memset(out, 0, sizeof *out);
     sim_model ref;
     if (sim_reference_model(m, &ref)) {
@@ -29,15 +36,26 @@ int sim_reference_run(const sim_model *m, const sim_analysis *main_run, sim_refe
                  "K: needs a tanh law (E_L, E_R) or limits with E > 0; not computed");
         return out->status = SIM_REF_NONE;
     }
+    double t0 = 0.0;
+    const double *alpha0 = NULL;
+    if (start && start(ctx, &ref, &t0, &alpha0, out->error, sizeof out->error)) {
+        if (end)
+            end(ctx);
+        return out->status = SIM_REF_FAILED;
+    }
     sim_analysis an;
     sim_data *d = sim_data_new(&ref);
     if (!d || sim_analysis_init(&an, &ref)) {
         sim_data_free(d);
+        if (end)
+            end(ctx);
         snprintf(out->error, sizeof out->error, "symmetric reference run: out of memory");
         return out->status = SIM_REF_FAILED;
     }
     sim_observer o = { sim_analysis_sample, sim_analysis_end_period, &an };
-    sim_status st = sim_run(d, &o, &out->info);
+    sim_status st = sim_run_from(d, t0, alpha0, &o, &out->info);
+    if (end)
+        end(ctx);
     if (st != SIM_OK) {
         snprintf(out->error, sizeof out->error, "symmetric reference run failed: %s",
                  sim_data_error(d));

@@ -34,6 +34,12 @@ static void run_sample(void *ctx, sim_data *d, size_t k)
 
 sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
 {
+    return sim_run_from(d, 0.0, NULL, obs, info);
+}
+
+sim_status sim_run_from(sim_data *d, double t0, const double *alpha0, const sim_observer *obs,
+                        sim_run_info *info)
+{
     const sim_model *m = sim_data_model(d);
     size_t nj = m->fil.n_links - 1;
     int spp = m->samples_per_period;
@@ -56,21 +62,21 @@ sim_status sim_run(sim_data *d, const sim_observer *obs, sim_run_info *info)
         return info->status = SIM_ERR_NOMEM;
     }
     run_ctx rc = { obs, cur, nj, 0 };
-    sim_status st = sim_reset(d, 0.0, NULL);
+    sim_status st = sim_reset(d, t0, alpha0);
     int p = 0;
     for (; st == SIM_OK && p < P; p++) {
         /* sample 0 at the period's start (where the last period ended), the others from the
          * integrator's dense output on the way to the period's end */
-        double t0 = (double)p * T;
+        double tp = t0 + (double)p * T;
         rc.period = p;
         rc.cur = cur;
         if (obs && obs->sample)
-            obs->sample(obs->ctx, d, p, 0, t0);
+            obs->sample(obs->ctx, d, p, 0, tp);
         if (cur)
             memcpy(cur, sim_alpha(d), nj * sizeof(double));
         for (int s = 1; s < spp; s++)
-            ts[s - 1] = ((double)p * spp + s) * T / spp;
-        double tend = (double)(p + 1) * T;
+            ts[s - 1] = t0 + ((double)p * spp + s) * T / spp;
+        double tend = t0 + (double)(p + 1) * T;
         sim_step1(d, tend, NULL);
         st = sim_step2_samples(d, tend, ts, (size_t)(spp - 1), run_sample, &rc);
         if (st != SIM_OK)

@@ -9,6 +9,7 @@ packages=(
   libsundials-dev libserialport-dev libcjson-dev
   liblapacke-dev libopenblas-dev
   libplplot-dev plplot-driver-cairo fonts-dejavu-core
+  liblapacke-dev libopenblas-dev
   clang libclang-rt-14-dev clang-format
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
   qemu-system-arm
