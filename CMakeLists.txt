@@ -22,8 +22,14 @@ option(CILIUM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 set(CILIUM_FIRMWARE_BUILD_DIR "" CACHE PATH
     "Build folder of the firmware preset; enables the QEMU end-to-end tests when set")
 
-# Warnings of DESIGN.md section 5, errors everywhere.
-set(CILIUM_WARNINGS -Wall -Wextra -Werror -Wshadow -Wvla -Wmissing-prototypes)
+# The project's warnings (docs/install.md). They are errors in the presets and in CI
+# (CILIUM_WERROR=ON there); a packager's plain `cmake -B b && cmake --build b` warns only, so
+# that a newer compiler's new warning does not break a distribution build.
+option(CILIUM_WERROR "Treat compiler warnings as errors" OFF)
+set(CILIUM_WARNINGS -Wall -Wextra -Wshadow -Wvla -Wmissing-prototypes)
+if(CILIUM_WERROR)
+  list(APPEND CILIUM_WARNINGS -Werror)
+endif()
 # common/ is also built for the firmware: it gets -Wconversion on top.
 set(CILIUM_WARNINGS_COMMON ${CILIUM_WARNINGS} -Wconversion)
 
@@ -51,3 +57,7 @@ add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(host)
 add_subdirectory(tests)
+
+# cmake --install: the tool, its man pages and bash completion, the scenes and the docs;
+# cpack: a .deb (cmake/CiliumInstall.cmake, docs/install.md).
+include(CiliumInstall)

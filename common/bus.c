@@ -415,7 +415,7 @@ static dxl_rc build_ping(const op *o, uint8_t *buf, size_t cap, size_t *len)
 
 static bus_error collect_ping(op *o, rx *r)
 {
-    uint8_t p[3];
+    uint8_t p[3] = { 0, 0, 0 }; /* collect_one fills it only on success */
     bus_error e = collect_one(r->b, r, o->id, p, sizeof p);
     if ((e == BUS_OK || e == BUS_ERR_ALERT) && o->ping) {
         o->ping->model = dxl_get_u16(p);

@@ -292,7 +292,7 @@ static int get_nonneg(vctx *v, const cJSON *t, const char *path, double *out)
 
 static int get_int(vctx *v, const cJSON *t, const char *path, long lo, long hi, long *out)
 {
-    double x;
+    double x = 0.0;
     if (get_num(v, t, path, &x))
         return -1;
     if (x != floor(x))
@@ -348,7 +348,7 @@ int scene_validate(const char *name, const cJSON *t, scene_info *info, char *err
     vctx v = { name, err, errlen };
     vctx *V = &v;
     int k;
-    double x, y;
+    double x = 0.0, y = 0.0;
     long n;
     memset(info, 0, sizeof *info);
     if (!cJSON_IsObject(t))

@@ -177,7 +177,7 @@ static void one_case(int trial, int law_kind, int limits)
     size_t n = N - 1;
     static double A[NMAX * NMAX], b[NMAX], r0[NMAX], r1[NMAX], da[NMAX], Fs[2];
     double T0, D;
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < NMAX; i++)
         da[i] = 0.0;
     dense_eval(&g, dth0, da, r0, Fs, &T0, &D);
     for (size_t i = 0; i < n; i++)
