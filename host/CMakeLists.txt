@@ -8,9 +8,16 @@ endif()
 target_link_libraries(cilium_host ${cilium_host_SCOPE} cilium_sim cilium_common
   PkgConfig::SERIALPORT PkgConfig::PLPLOT PkgConfig::CJSON m)
 
+# a build tree's cilium finds the source tree's scenes by name (an installed one its own)
+set_source_files_properties(cmd_sim.c PROPERTIES
+  COMPILE_DEFINITIONS "CILIUM_SCENES_DIR=\"${CILIUM_SOURCE_DIR}/scenes\"")
+
+include(CiliumVersion)
 add_executable(cilium cilium.c)
 target_compile_options(cilium PRIVATE ${CILIUM_WARNINGS})
-target_compile_definitions(cilium PRIVATE _POSIX_C_SOURCE=200809L CILIUM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(cilium PRIVATE _POSIX_C_SOURCE=200809L)
+target_include_directories(cilium PRIVATE ${CILIUM_VERSION_DIR})
+add_dependencies(cilium cilium_version_header)
 target_link_libraries(cilium PRIVATE cilium_host)
 
 # cilium sweep runs its points on OpenMP threads (gcc's libgomp, clang's libomp): only

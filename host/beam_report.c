@@ -1,6 +1,9 @@
 /* beam_report.c: summary.json, CSV and PNG outputs of a beam run (see beam_report.h). */
 #include "beam_report.h"
 
+#include "out.h"
+#include "plot.h"
+
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
@@ -145,32 +148,11 @@ cJSON *beam_report_summary(const beam_params *p, const beam_result *r, const cJS
     return root;
 }
 
-/* dir/name into buf. */
-static int join(char *buf, size_t n, const char *dir, const char *name)
+static int write_csv(out_dir *od, const char *name, const beam_result *r, int which)
 {
-    int k = snprintf(buf, n, "%s/%s", dir, name);
-    return k < 0 || (size_t)k >= n ? -1 : 0;
-}
-
-static int write_text(const char *path, const char *text, char *err, size_t errlen)
-{
-    FILE *f = fopen(path, "w");
+    FILE *f = out_open(od, name);
     if (!f)
-        return fail(err, errlen, "%s: %s", path, strerror(errno));
-    int bad = fputs(text, f) < 0;
-    bad |= fclose(f) != 0;
-    return bad ? fail(err, errlen, "%s: write failed", path) : 0;
-}
-
-static int write_csv(const char *dir, const char *name, const beam_result *r, int which, char *err,
-                     size_t errlen)
-{
-    char path[4096];
-    if (join(path, sizeof path, dir, name))
-        return fail(err, errlen, "%s/%s: path too long", dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return fail(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
     if (which == 0) {
         fprintf(f, "t,y\n");
         for (size_t k = 0; k < r->ntip; k++)
@@ -187,19 +169,23 @@ static int write_csv(const char *dir, const char *name, const beam_result *r, in
             for (size_t i = 0; i < r->nx; i++)
                 fprintf(f, "%.10g,%.10g,%.10g\n", r->snap_t[s], r->x[i], r->snap[s * r->nx + i]);
     }
-    if (fclose(f) != 0)
-        return fail(err, errlen, "%s: write failed", path);
-    return 0;
+    return out_close(od, f, name);
 }
 
-/* One PNG: curves of the last period (centred: deviation from the mean) coloured by phase,
- * the envelope dashed on the centred one. */
-static int plot(const char *path, const beam_result *r, int centred, const char *title)
+/* One PNG: curves of the last period (centred: deviation from the mean) coloured by their
+ * time (the colour bar), the envelope dashed on the centred one. */
+static int plot(out_dir *od, const char *name, const beam_result *r, int centred, const char *title)
 {
     size_t nx = r->nx, ncurves = 16, S = r->nsnap;
     double *y = malloc(nx * sizeof *y);
-    if (!y)
+    char path[4096];
+    if (!y || out_path(od, name, path, sizeof path)) {
+        free(y);
+        snprintf(od->err, sizeof od->err, "%.2000s/%s: out of memory or path too long", od->dir,
+                 name);
+        od->failed = 1;
         return -1;
+    }
     double lo = INFINITY, hi = -INFINITY;
     for (size_t s = 0; s < S; s++)
         for (size_t i = 0; i < nx; i++) {
@@ -208,26 +194,29 @@ static int plot(const char *path, const beam_result *r, int centred, const char 
             hi = v > hi ? v : hi;
         }
     double pad = 0.05 * (hi - lo + 1e-300);
-    PLINT strm;
-    plmkstrm(&strm);
-    plsdev("pngcairo");
-    plsfnam(path);
-    plspage(0.0, 0.0, 900, 600, 0, 0);
-    plscolbg(255, 255, 255);
-    plscol0(1, 0, 0, 0);
-    plinit();
-    plcol0(1);
-    plenv(0.0, 1.0, lo - pad, hi + pad, 0, 0);
-    pllab("x", centred ? "y - mean#dt#u y" : "y", title);
+    plot_page pg;
+    out_record(od, name);
+    plot_page_open(&pg, path, 900, 600);
+    static const double pos[] = { 0.0, 0.5, 1.0 }, cr[] = { 0.10, 0.55, 0.95 },
+                        cg[] = { 0.20, 0.10, 0.55 }, cb[] = { 0.75, 0.55, 0.05 };
+    plscmap1n(256);
+    plscmap1l(1, 3, pos, cr, cg, cb, NULL);
+    pladv(0);
+    plvpor(0.1, 0.82, 0.12, 0.9);
+    plwind(0.0, 1.0, lo - pad, hi + pad);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    pllab("x (dimensionless: x / L)",
+          centred ? "y - mean#dt#u y (dimensionless: / L)" : "y (dimensionless: y / L)", title);
+    double t0 = r->snap_t[0], t1 = r->snap_t[S - 1];
     for (size_t c = 0; c < ncurves; c++) {
         size_t s = c * (S - 1) / ncurves;
         for (size_t i = 0; i < nx; i++)
             y[i] = r->snap[s * nx + i] + (centred ? 0.0 : r->mean[i]);
-        plcol1((double)c / (double)(ncurves - 1));
+        plcol1(t1 > t0 ? (r->snap_t[s] - t0) / (t1 - t0) : 0.0);
         plline((PLINT)nx, r->x, y);
     }
     if (centred) {
-        plcol0(1);
+        plcol0(15);
         pllsty(2);
         plline((PLINT)nx, r->x, r->envelope);
         for (size_t i = 0; i < nx; i++)
@@ -235,34 +224,23 @@ static int plot(const char *path, const beam_result *r, int centred, const char 
         plline((PLINT)nx, r->x, y);
         pllsty(1);
     }
-    plend1();
+    plot_colorbar(t0, t1, "t (dimensionless: t / T)");
     free(y);
+    if (plot_page_close(&pg, od->err, sizeof od->err)) {
+        od->failed = 1;
+        return -1;
+    }
     return 0;
 }
 
-int beam_report_write(const char *dir, const beam_params *p, const beam_result *r,
-                      const cJSON *scene, char *err, size_t errlen)
+/* Every output into od (prepared by the caller); 0 or -1 (od->err says which file). */
+static int write_all(out_dir *od, const beam_params *p, const beam_result *r, const cJSON *scene)
 {
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
-        return fail(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
-    char path[4096];
-    cJSON *sum = beam_report_summary(p, r, scene);
-    char *text = sum ? cJSON_Print(sum) : NULL;
-    cJSON_Delete(sum);
-    if (!text)
-        return fail(err, errlen, "summary.json: out of memory");
-    int rc = join(path, sizeof path, dir, "summary.json")
-                 ? fail(err, errlen, "%s/summary.json: path too long", dir)
-                 : write_text(path, text, err, errlen);
-    cJSON_free(text);
-    if (rc)
-        return rc;
-    if (r->tip_t && write_csv(dir, "tip.csv", r, 0, err, errlen))
+    if (r->tip_t && write_csv(od, "tip.csv", r, 0))
         return -1;
-    if (r->envelope && write_csv(dir, "envelope.csv", r, 1, err, errlen))
+    if (r->envelope && write_csv(od, "envelope.csv", r, 1))
         return -1;
-    if ((p->outputs & BEAM_OUT_SNAPSHOTS) && r->snap &&
-        write_csv(dir, "snapshots.csv", r, 2, err, errlen))
+    if ((p->outputs & BEAM_OUT_SNAPSHOTS) && r->snap && write_csv(od, "snapshots.csv", r, 2))
         return -1;
     if ((p->outputs & BEAM_OUT_PLOTS) && r->snap && r->nsnap >= 2) {
         char title[128];
@@ -271,27 +249,82 @@ int beam_report_write(const char *dir, const beam_params *p, const beam_result *
         else
             snprintf(title, sizeof title, "beam, E#dL#u = %.3g, E#dR#u = %.3g, A = %.3g",
                      p->law.E_L, p->law.E_R, p->amplitude);
-        if (join(path, sizeof path, dir, "beat.png") || plot(path, r, 0, title))
-            return fail(err, errlen, "%s/beat.png: plot failed", dir);
-        if (join(path, sizeof path, dir, "centred.png") || plot(path, r, 1, title))
-            return fail(err, errlen, "%s/centred.png: plot failed", dir);
+        if (plot(od, "beat.png", r, 0, title) || plot(od, "centred.png", r, 1, title))
+            return -1;
     }
-    return 0;
+    cJSON *sum = beam_report_summary(p, r, scene);
+    out_record(od, "summary.json"); /* listed among the files before it is written */
+    if (sum)
+        cJSON_AddItemToObject(sum, "files", out_files_json(od));
+    char *text = sum ? cJSON_Print(sum) : NULL;
+    cJSON_Delete(sum);
+    if (!text) {
+        snprintf(od->err, sizeof od->err, "%.2000s/summary.json: out of memory", od->dir);
+        return -1;
+    }
+    int rc = out_write(od, "summary.json", text, strlen(text));
+    cJSON_free(text);
+    return rc;
+}
+
+int beam_report_write(const char *dir, const beam_params *p, const beam_result *r,
+                      const cJSON *scene, char *err, size_t errlen)
+{
+    out_dir od;
+    out_dir_init(&od, NULL, "cilium sim");
+    int rc = 0;
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        rc = fail(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
+    else if (strlen(dir) + OUT_NAME_ROOM >= sizeof od.dir)
+        rc = fail(err, errlen, "%.100s...: path too long", dir);
+    else {
+        snprintf(od.dir, sizeof od.dir, "%s", dir);
+        if (write_all(&od, p, r, scene))
+            rc = fail(err, errlen, "%s", od.err);
+    }
+    out_dir_free(&od);
+    return rc;
+}
+
+int beam_report_run(const cJSON *scene, out_dir *od, int *nwarnings, FILE *warn, char *err,
+                    size_t errlen)
+{
+    beam_params p;
+    beam_params_default(&p);
+    if (nwarnings)
+        *nwarnings = 0;
+    if (beam_params_from_json(scene, &p, err, errlen))
+        return 2;
+    beam_result r;
+    int rc = beam_run(&p, NULL, &r, err, errlen) ? 1 : 0;
+    if (rc == 0 && write_all(od, &p, &r, scene)) {
+        fail(err, errlen, "%s", od->err);
+        rc = 1;
+    }
+    for (int i = 0; warn && i < r.nwarnings; i++)
+        fprintf(warn, "cilium sim: warning: %s\n", r.warnings[i]);
+    if (nwarnings)
+        *nwarnings = r.nwarnings;
+    beam_result_free(&r);
+    return rc;
 }
 
 int beam_report_run_scene(const cJSON *scene, const char *dir, int *nwarnings, char *err,
                           size_t errlen)
 {
-    beam_params p;
-    beam_params_default(&p);
-    if (beam_params_from_json(scene, &p, err, errlen))
-        return 2;
-    beam_result r;
-    int rc = beam_run(&p, NULL, &r, err, errlen) ? 1 : 0;
-    if (rc == 0 && beam_report_write(dir, &p, &r, scene, err, errlen))
+    out_dir od;
+    out_dir_init(&od, NULL, "cilium sim");
+    int rc = 0;
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fail(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
         rc = 1;
-    if (nwarnings)
-        *nwarnings = r.nwarnings;
-    beam_result_free(&r);
+    } else if (strlen(dir) + OUT_NAME_ROOM >= sizeof od.dir) {
+        fail(err, errlen, "%.100s...: path too long", dir);
+        rc = 2;
+    } else {
+        snprintf(od.dir, sizeof od.dir, "%s", dir);
+        rc = beam_report_run(scene, &od, nwarnings, NULL, err, errlen);
+    }
+    out_dir_free(&od);
     return rc;
 }

@@ -15,6 +15,9 @@
 #include <stddef.h>
 
 #include "beam.h"
+#include "out.h"
+
+#include <stdio.h>
 
 struct cJSON;
 
@@ -33,5 +36,10 @@ int beam_report_write(const char *dir, const beam_params *p, const beam_result *
  * are in summary.json; *nwarnings (may be NULL) gets their count. */
 int beam_report_run_scene(const struct cJSON *scene, const char *dir, int *nwarnings, char *err,
                           size_t errlen);
+
+/* The same into an output directory the caller prepared (out.h: checked writes, the files
+ * listed in summary.json); warnings also go to warn (may be NULL). */
+int beam_report_run(const struct cJSON *scene, out_dir *od, int *nwarnings, FILE *warn, char *err,
+                    size_t errlen);
 
 #endif

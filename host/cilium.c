@@ -9,8 +9,14 @@
 #include "cmd_sim.h"
 #include "cmd_sweep.h"
 
+#include "cilium_version.h" /* generated: CILIUM_VERSION from git describe */
+
+#include <cjson/cJSON.h>
+#include <libserialport.h>
+#include <plplot/plplot.h>
 #include <stdio.h>
 #include <string.h>
+#include <sundials/sundials_version.h>
 
 typedef struct {
     const char *name;
@@ -18,11 +24,19 @@ typedef struct {
     const char *summary;
 } cilium_command;
 
+/* The tool's version and the libraries' it runs with (their own version calls, so what the
+ * binary loaded, not what it was built against). */
 static int cmd_version(int argc, char **argv)
 {
     (void)argc;
     (void)argv;
+    char sundials[64] = "?", plplot[80] = "?";
+    if (SUNDIALSGetVersion(sundials, (int)sizeof sundials))
+        snprintf(sundials, sizeof sundials, "?");
+    plgver(plplot);
     printf("cilium %s\n", CILIUM_VERSION);
+    printf("SUNDIALS %s, cJSON %s, libserialport %s, PLplot %s\n", sundials, cJSON_Version(),
+           sp_get_package_version_string(), plplot);
     return 0;
 }
 
@@ -39,7 +53,8 @@ static const cilium_command commands[] = {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: cilium SUBCOMMAND [options]   (cilium SUBCOMMAND --help)\n\nsubcommands:\n");
+    fprintf(f, "usage: cilium SUBCOMMAND [options]   (cilium SUBCOMMAND --help)\n"
+               "       cilium --version | -V\n\nsubcommands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
 }
@@ -54,6 +69,8 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
+    if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V"))
+        return cmd_version(argc - 1, argv + 1);
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (!strcmp(argv[1], commands[i].name))
             return commands[i].run(argc - 1, argv + 1);

@@ -5,6 +5,7 @@
 
 #include "beam_report.h"
 
+#include "out.h"
 #include "plot.h"
 #include "scene.h"
 #include "sim.h"
@@ -12,24 +13,86 @@
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <getopt.h>
+#include <limits.h>
 #include <math.h>
+#include <setjmp.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #define MAX_SETS 64
 
+#define DEFAULT_MAX_OUTPUT 1e9 /* bytes: --max-output's default */
+
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: cilium sim SCENE [--set key.path=value]... [--out DIR]\n"
+    fprintf(f, "usage: cilium sim SCENE [--set key.path=value]... [--out DIR] [--force]\n"
+               "                  [--max-output SIZE] [--quiet | --verbose]\n"
                "  run a scene; writes DIR/summary.json (default DIR: out) and the CSV series\n"
                "  the scene's outputs ask for (tip, shape, curvature, pin_force, energy,\n"
                "  plots). Metrics: tip_amplitude, K, K_max, s_max, pin_force_mean,\n"
-               "  pin_force_ratio. Exit 0 ok, 1 the run failed, 2 bad usage or scene.\n");
+               "  pin_force_ratio. SCENE is a file, or the name of an installed scene (rig,\n"
+               "  paper/fig4d_hinge; .json optional).\n"
+               "  --out DIR        the output directory; one holding files is refused\n"
+               "  --force          replace an earlier run's files in DIR\n"
+               "  --max-output SIZE  refuse a run whose CSV series would exceed SIZE bytes\n"
+               "                   (suffix k, M, G; default 1G; 0: no limit)\n"
+               "  --quiet, -q      errors and warnings only; --verbose, -v: also solver stats\n"
+               "  SIGINT or SIGTERM stops the run at the next output time: whole CSV rows and\n"
+               "  a summary with run.stopped_by = \"signal\".\n"
+               "  Exit 0 ok, 1 the run or a write failed, 2 bad usage or scene, 128+N stopped\n"
+               "  by signal N.\n");
 }
 
-/* Observer of the main run: CSV series and the per-period analysis. */
+/* The outputs cilium sim may write: what --force removes from an earlier run. */
+static const char *const sim_known_outputs[] = { "summary.json",
+                                                 "tip.csv",
+                                                 "shape.csv",
+                                                 "curvature.csv",
+                                                 "pin_force.csv",
+                                                 "energy.csv",
+                                                 "waveform.png",
+                                                 "kymograph.png",
+                                                 "beat.png",
+                                                 "centred.png",
+                                                 "envelope.csv",
+                                                 "snapshots.csv",
+                                                 NULL };
+
+/* ---- stopping on a signal ---------------------------------------------------------------- */
+
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+/* A run that a signal may stop: the observers jump back to the runner at the next output time
+ * (sim_run has no stop request; it keeps nothing the caller needs after the jump). */
+typedef struct {
+    int enabled;
+    jmp_buf jump;
+} stop_point;
+
+static void check_stop(stop_point *sp)
+{
+    if (sp && sp->enabled && stop_signal)
+        longjmp(sp->jump, 1);
+}
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Observer of the main run: CSV series, the per-period analysis, progress. */
 typedef struct {
     const sim_model *m;
     unsigned outputs;
@@ -37,11 +100,42 @@ typedef struct {
     sim_analysis an;
     double *x, *y, *dalpha, *mom; /* [N+1], [N+1], [N-1], [N-1] */
     plot_series *plot;            /* samples kept for the plots, or NULL */
+    stop_point *stop;
+    int periods_done; /* complete periods seen (what a stopped run reached) */
+    double t_last;    /* the last output time written */
+    /* progress on stderr: after PROGRESS_AFTER s, every PROGRESS_EVERY s */
+    FILE *log;
+    int progress, tty;
+    double wall0, next_show, t_total;
 } run_obs;
+
+#define PROGRESS_AFTER 3.0
+#define PROGRESS_EVERY 1.0
+
+static void show_progress(run_obs *o, double t, int last)
+{
+    double now = mono_s(), el = now - o->wall0;
+    if (!last && (now < o->next_show || el < PROGRESS_AFTER))
+        return;
+    o->next_show = now + (o->tty ? PROGRESS_EVERY : 10 * PROGRESS_EVERY);
+    double frac = o->t_total > 0 ? t / o->t_total : 1.0;
+    double eta = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
+    double T = o->m->drive.period;
+    if (last)
+        fprintf(o->log, "%scilium sim: period %.0f of %.0f, %.0f s%s\n", o->tty ? "\r" : "",
+                floor(t / T + 1e-9), o->m->periods, el, o->tty ? "           " : "");
+    else
+        fprintf(o->log, "%scilium sim: period %.0f of %.0f (%.0f%%), %.0f s, ETA %.0f s%s",
+                o->tty ? "\r" : "", floor(t / T + 1e-9), ceil(o->m->periods), 100.0 * frac, el, eta,
+                o->tty ? "   " : "\n");
+    fflush(o->log);
+    o->progress = last ? 0 : 2; /* 2: something shown, end the line at the end */
+}
 
 static void obs_sample(void *ctx, sim_data *d, int period, int sample, double t)
 {
     run_obs *o = ctx;
+    check_stop(o->stop);
     const sim_model *m = o->m;
     size_t N = m->fil.n_links;
     const double *al = sim_alpha(d);
@@ -77,43 +171,76 @@ static void obs_sample(void *ctx, sim_data *d, int period, int sample, double t)
     }
     if (o->plot)
         plot_series_add(o->plot, m, t, o->x, o->y, al);
+    o->t_last = t;
+    if (o->progress)
+        show_progress(o, t, 0);
 }
 
 static void obs_end_period(void *ctx, sim_data *d, int period)
 {
     run_obs *o = ctx;
     sim_analysis_end_period(&o->an, d, period);
+    o->periods_done = period + 1;
 }
 
-static FILE *open_csv(FILE *log, const char *dir, const char *name, const char *header, int *fail)
+/* The analysis alone, stoppable (the symmetric reference of K). */
+typedef struct {
+    sim_analysis *an;
+    stop_point *stop;
+} ref_obs;
+
+static void ref_sample(void *ctx, sim_data *d, int period, int sample, double t)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(log, "cilium sim: %s: %s\n", path, strerror(errno));
-        *fail = 1;
+    ref_obs *r = ctx;
+    check_stop(r->stop);
+    sim_analysis_sample(r->an, d, period, sample, t);
+}
+
+static void ref_end_period(void *ctx, sim_data *d, int period)
+{
+    ref_obs *r = ctx;
+    sim_analysis_end_period(r->an, d, period);
+}
+
+static FILE *open_csv(out_dir *od, const char *name, const char *header)
+{
+    FILE *f = out_open(od, name);
+    if (f)
+        fprintf(f, "%s\n", header);
+    return f;
+}
+
+/* One header name per column: PREFIX then "<a>i<b>" for i in [0, n) (e.g. x0,y0,x1,y1). */
+static FILE *open_csv_columns(out_dir *od, const char *name, const char *first,
+                              const char *const *names, size_t nnames, size_t from, size_t n)
+{
+    FILE *f = out_open(od, name);
+    if (!f)
         return NULL;
-    }
-    fprintf(f, "%s\n", header);
+    fputs(first, f);
+    for (size_t i = from; i < from + n; i++)
+        for (size_t k = 0; k < nnames; k++)
+            fprintf(f, ",%s%zu", names[k], i);
+    fputc('\n', f);
     return f;
 }
 
 /* A run of the analysis alone (the symmetric reference of K). */
-static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, char *err,
-                         size_t errlen)
+static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, stop_point *stop,
+                         sim_data **dp, char *err, size_t errlen)
 {
-    sim_data *d = sim_data_new(m);
+    sim_data *d = *dp = sim_data_new(m); /* the caller frees it after a stop */
     if (!d || sim_analysis_init(an, m)) {
         snprintf(err, errlen, "out of memory");
-        sim_data_free(d);
         return -1;
     }
-    sim_observer o = { sim_analysis_sample, sim_analysis_end_period, an };
+    ref_obs r = { an, stop };
+    sim_observer o = { ref_sample, ref_end_period, &r };
     sim_status st = sim_run(d, &o, info);
     if (st != SIM_OK)
         snprintf(err, errlen, "%s", sim_data_error(d));
     sim_data_free(d);
+    *dp = NULL;
     return st == SIM_OK ? 0 : -1;
 }
 
@@ -133,25 +260,69 @@ static void add_stats(cJSON *js, sim_data *d, const sim_run_info *info)
     cJSON_AddNumberToObject(js, "wall_s", info->wall_s);
 }
 
-static int write_json(FILE *log, const char *dir, cJSON *js)
+/* summary.json, listing every file written (itself included). */
+static int write_json(out_dir *od, cJSON *js)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
+    out_record(od, "summary.json"); /* listed before the list is taken */
+    cJSON_AddItemToObject(js, "files", out_files_json(od));
     char *txt = cJSON_Print(js);
-    FILE *f = txt ? fopen(path, "w") : NULL;
-    int ok = f && fputs(txt, f) >= 0 && fputc('\n', f) != EOF;
-    if (f && fclose(f))
-        ok = 0;
+    int rc = txt ? out_write(od, "summary.json", txt, strlen(txt)) : -1;
+    if (!txt)
+        fprintf(od->log, "%s: %s/summary.json: out of memory\n", od->tag, od->dir);
     cJSON_free(txt);
-    if (!ok)
-        fprintf(log, "cilium sim: %s: cannot write\n", path);
-    return ok ? 0 : -1;
+    return rc;
 }
 
-/* The N-link model: run, metrics, outputs. Returns the exit status. */
-static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene_info *info,
-                     const char *dir)
+/* Bytes the CSV series would take at most (17 characters a number, every output time). */
+static double csv_bytes(const sim_model *m, unsigned outs)
 {
+    double N = (double)m->fil.n_links, cols = 0;
+    if (outs & SCENE_OUT_TIP)
+        cols += 3;
+    if (outs & SCENE_OUT_SHAPE)
+        cols += 1 + 2 * (N + 1);
+    if (outs & SCENE_OUT_CURVATURE)
+        cols += N;
+    if (outs & SCENE_OUT_PIN_FORCE)
+        cols += 5;
+    if (outs & SCENE_OUT_ENERGY)
+        cols += 5;
+    return 17.0 * cols * (ceil(m->periods) * m->samples_per_period + 1);
+}
+
+static void print_warnings(FILE *log, const cJSON *warn)
+{
+    for (const cJSON *w = warn ? warn->child : NULL; w; w = w->next)
+        if (cJSON_IsString(w))
+            fprintf(log, "cilium sim: warning: %s\n", w->valuestring);
+}
+
+/* Where the outputs went (stderr), unless quiet. */
+static void print_outputs(FILE *log, const out_dir *od)
+{
+    fprintf(log, "cilium sim: %zu file%s in %s/:", od->n, od->n == 1 ? "" : "s", od->dir);
+    for (size_t i = 0; i < od->n; i++)
+        fprintf(log, " %s", od->names[i]);
+    fputc('\n', log);
+}
+
+/* The state of one run that must survive the jump back from a stop. */
+typedef struct {
+    run_obs o;
+    stop_point sp;
+    sim_data *d, *refd; /* the run's, the symmetric reference's */
+    sim_run_info ri;
+    sim_status st;
+    int stopped;
+    sim_model ms;    /* the symmetric reference */
+    sim_analysis as; /* its analysis */
+} sim_job;
+
+/* The N-link model: run, metrics, outputs into od. Returns the exit status. */
+static int sim_links(out_dir *od, const char *scene_path, cJSON *tree, const scene_info *info,
+                     const cmd_sim_opts *opt)
+{
+    FILE *log = od->log;
     sim_model m;
     scene_info bi;
     if (scene_build(tree, &m, &bi)) {
@@ -160,6 +331,16 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
     }
     size_t N = m.fil.n_links;
     unsigned outs = info->outputs;
+    double bytes = csv_bytes(&m, outs);
+    if (opt->max_output > 0 && bytes > opt->max_output) {
+        fprintf(log,
+                "cilium sim: %s: the CSV series would take about %.3g MB (%g periods x %d "
+                "samples), above --max-output %.3g MB: raise --max-output, or fewer periods, "
+                "samples or outputs\n",
+                scene_path, bytes / 1e6, m.periods, m.samples_per_period, opt->max_output / 1e6);
+        sim_model_free(&m);
+        return 2;
+    }
     cJSON *sum = cJSON_CreateObject();
     cJSON_AddItemToObject(sum, "scene", cJSON_Duplicate(tree, 1));
     cJSON *warn = cJSON_AddArrayToObject(sum, "warnings");
@@ -171,76 +352,120 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
                  "results depend on N. Consider tanh-tangent or hinge.",
                  m.fil.law.E_L / m.fil.law.E_R, FIL_LAW_SECANT_RATIO_LIMIT);
         cJSON_AddItemToArray(warn, cJSON_CreateString(w));
+        fprintf(log, "cilium sim: warning: %s\n", w); /* now: the run may take long */
     }
 
-    run_obs o;
-    memset(&o, 0, sizeof o);
-    o.m = &m;
-    o.outputs = outs;
-    int fail = 0;
-    if (outs & SCENE_OUT_TIP)
-        o.tip = open_csv(log, dir, "tip.csv", "t,x,y", &fail);
-    if (outs & SCENE_OUT_SHAPE)
-        o.shape = open_csv(log, dir, "shape.csv", "t,x0,y0,...,xN,yN (joint positions)", &fail);
-    if (outs & SCENE_OUT_CURVATURE)
-        o.curv = open_csv(log, dir, "curvature.csv", "t,kappa_1..kappa_{N-1} (joints base to tip)",
-                          &fail);
-    if (outs & SCENE_OUT_PIN_FORCE)
-        o.pin = open_csv(log, dir, "pin_force.csv", "t,Fx,Fy,|F|,M_act", &fail);
-    if (outs & SCENE_OUT_ENERGY)
-        o.energy = open_csv(log, dir, "energy.csv", "t,theta0,P_act,D,P_el", &fail);
-    o.x = calloc(2 * (N + 1) + 2 * N, sizeof(double));
-    if (fail || !o.x || sim_analysis_init(&o.an, &m)) {
-        fprintf(log, "cilium sim: cannot set up outputs\n");
-        FILE *fs[] = { o.tip, o.shape, o.curv, o.pin, o.energy };
-        for (size_t i = 0; i < sizeof fs / sizeof fs[0]; i++)
-            if (fs[i])
-                fclose(fs[i]);
-        sim_analysis_free(&o.an);
-        free(o.x);
+    /* what must survive the stop jump lives behind j (never reassigned after setjmp) */
+    sim_job *const j = calloc(1, sizeof *j);
+    if (!j) {
+        fprintf(log, "cilium sim: out of memory\n");
         cJSON_Delete(sum);
         sim_model_free(&m);
         return 1;
     }
-    o.y = o.x + N + 1;
-    o.dalpha = o.y + N + 1;
-    o.mom = o.dalpha + N;
-    if (outs & SCENE_OUT_PLOTS)
-        o.plot = plot_series_new(&m);
+    run_obs *po = &j->o;
+    po->m = &m;
+    po->outputs = outs;
+    if (outs & SCENE_OUT_TIP)
+        po->tip = open_csv(od, "tip.csv", "t,x,y");
+    if (outs & SCENE_OUT_SHAPE) {
+        static const char *const xy[] = { "x", "y" };
+        po->shape = open_csv_columns(od, "shape.csv", "t", xy, 2, 0, N + 1);
+    }
+    if (outs & SCENE_OUT_CURVATURE) {
+        static const char *const k[] = { "kappa" };
+        po->curv = open_csv_columns(od, "curvature.csv", "t", k, 1, 1, N - 1);
+    }
+    if (outs & SCENE_OUT_PIN_FORCE)
+        po->pin = open_csv(od, "pin_force.csv", "t,Fx,Fy,F_abs,M_act");
+    if (outs & SCENE_OUT_ENERGY)
+        po->energy = open_csv(od, "energy.csv", "t,theta0,P_act,D,P_el");
+    po->x = calloc(2 * (N + 1) + 2 * N, sizeof(double));
+    static const char *const names[] = { "tip.csv", "shape.csv", "curvature.csv", "pin_force.csv",
+                                         "energy.csv" };
+    if (od->failed || !po->x || sim_analysis_init(&po->an, &m)) {
+        if (!od->failed)
+            fprintf(log, "cilium sim: out of memory\n");
+        FILE *fs[] = { po->tip, po->shape, po->curv, po->pin, po->energy };
+        for (size_t i = 0; i < sizeof fs / sizeof fs[0]; i++)
+            out_close(od, fs[i], names[i]);
+        sim_analysis_free(&po->an);
+        free(po->x);
+        cJSON_Delete(sum);
+        sim_model_free(&m);
+        free(j);
+        return 1;
+    }
+    po->y = po->x + N + 1;
+    po->dalpha = po->y + N + 1;
+    po->mom = po->dalpha + N;
+    if (outs & SCENE_OUT_PLOTS) {
+        po->plot = plot_series_new(&m);
+        plot_series_set_si(po->plot, info->si);
+    }
+    po->log = log;
+    po->progress = opt->verbosity >= 0 && opt->stoppable;
+    po->tty = isatty(fileno(log));
+    po->wall0 = mono_s();
+    po->t_total = m.periods * m.drive.period;
 
-    sim_data *d = sim_data_new(&m);
-    sim_observer ob = { obs_sample, obs_end_period, &o };
-    sim_run_info ri;
-    sim_status st = d ? sim_run(d, &ob, &ri) : SIM_ERR_NOMEM;
-    FILE *files[] = { o.tip, o.shape, o.curv, o.pin, o.energy };
+    j->sp.enabled = opt->stoppable;
+    po->stop = &j->sp;
+    j->d = sim_data_new(&m);
+    sim_observer ob = { obs_sample, obs_end_period, po };
+    j->st = SIM_ERR_NOMEM;
+    if (j->d) {
+        if (j->sp.enabled && setjmp(j->sp.jump)) {
+            j->stopped = 1; /* a signal: the run ends at the last output time written */
+            j->st = SIM_OK;
+            j->ri.periods_run = po->periods_done;
+            j->ri.t_end = po->t_last;
+            j->ri.wall_s = mono_s() - po->wall0;
+            j->ri.periodic_diff = NAN;
+        } else {
+            j->st = sim_run(j->d, &ob, &j->ri);
+        }
+    }
+    if (po->progress == 2)
+        show_progress(po, j->ri.t_end, 1);
+    FILE *files[] = { po->tip, po->shape, po->curv, po->pin, po->energy };
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
-        if (files[i])
-            fclose(files[i]);
+        out_close(od, files[i], names[i]);
 
     cJSON *run = cJSON_AddObjectToObject(sum, "run");
-    cJSON_AddNumberToObject(run, "periods_run", ri.periods_run);
-    cJSON_AddBoolToObject(run, "stopped_periodic", ri.stopped_periodic);
-    if (isfinite(ri.periodic_diff))
-        cJSON_AddNumberToObject(run, "periodic_diff", ri.periodic_diff);
-    cJSON_AddNumberToObject(run, "t_end", ri.t_end);
-    cJSON_AddStringToObject(run, "status", st == SIM_OK ? "ok" : "failed");
-    if (st != SIM_OK)
-        cJSON_AddStringToObject(run, "error", d ? sim_data_error(d) : "out of memory");
+    cJSON_AddNumberToObject(run, "periods_run", j->ri.periods_run);
+    cJSON_AddBoolToObject(run, "stopped_periodic", j->ri.stopped_periodic);
+    if (isfinite(j->ri.periodic_diff))
+        cJSON_AddNumberToObject(run, "periodic_diff", j->ri.periodic_diff);
+    cJSON_AddNumberToObject(run, "t_end", j->ri.t_end);
+    cJSON_AddStringToObject(run, "status",
+                            j->st != SIM_OK ? "failed"
+                            : j->stopped    ? "stopped"
+                                            : "ok");
+    cJSON_AddStringToObject(run, "stopped_by",
+                            j->st != SIM_OK          ? "error"
+                            : j->stopped             ? "signal"
+                            : j->ri.stopped_periodic ? "periodic"
+                                                     : "end");
+    if (j->stopped)
+        cJSON_AddStringToObject(run, "signal", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+    if (j->st != SIM_OK)
+        cJSON_AddStringToObject(run, "error", j->d ? sim_data_error(j->d) : "out of memory");
     cJSON *stats = cJSON_AddObjectToObject(sum, "stats");
-    if (d)
-        add_stats(stats, d, &ri);
+    if (j->d)
+        add_stats(stats, j->d, &j->ri);
 
     cJSON *met = cJSON_AddObjectToObject(sum, "metrics");
-    int rc = st == SIM_OK ? 0 : 1;
-    if (st == SIM_OK && o.an.complete > 0) {
+    int rc = j->st == SIM_OK ? 0 : 1;
+    if (j->st == SIM_OK && po->an.complete > 0) {
         /* metrics only for what the outputs ask (the analysis observer runs only then) */
         if (outs & SCENE_OUT_TIP)
-            cJSON_AddNumberToObject(met, "tip_amplitude", o.an.tip_amplitude);
+            cJSON_AddNumberToObject(met, "tip_amplitude", po->an.tip_amplitude);
         if (outs & (SCENE_OUT_PIN_FORCE | SCENE_OUT_K))
-            cJSON_AddNumberToObject(met, "pin_force_mean", o.an.pin_force_mean);
+            cJSON_AddNumberToObject(met, "pin_force_mean", po->an.pin_force_mean);
         if (outs & SCENE_OUT_PIN_FORCE)
-            cJSON_AddItemToObject(met, "pump_force", cJSON_CreateDoubleArray(o.an.pump_force, 2));
-        if (outs & SCENE_OUT_K) {
+            cJSON_AddItemToObject(met, "pump_force", cJSON_CreateDoubleArray(po->an.pump_force, 2));
+        if ((outs & SCENE_OUT_K) && !j->stopped) {
             /* the symmetric reference: E_L = E_R at the same E_R, same everything else */
             /* tanh laws: E_L = E_R; a limited joint with E > 0 (the exact locking limit):
              * the same E without the stops */
@@ -251,20 +476,35 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
                                                               "or limits with E > 0; not "
                                                               "computed"));
             } else {
-                sim_model ms = m;
-                ms.fil.law.kind = FIL_LAW_UNIFORM;
-                ms.fil.law.E = tanh ? m.fil.law.E_R : m.fil.law.E;
-                ms.fil.limits = FIL_LIMITS_NONE;
-                fil_model_prepare(&ms.fil);
-                sim_analysis as;
+                j->ms = m;
+                j->ms.fil.law.kind = FIL_LAW_UNIFORM;
+                j->ms.fil.law.E = tanh ? m.fil.law.E_R : m.fil.law.E;
+                j->ms.fil.limits = FIL_LIMITS_NONE;
+                fil_model_prepare(&j->ms.fil);
                 sim_run_info rs;
                 char err[320];
-                if (run_reference(&ms, &as, &rs, err, sizeof err)) {
+                int ref = -1;
+                if (j->sp.enabled && setjmp(j->sp.jump)) {
+                    j->stopped = 1; /* a signal during the reference: no K */
+                    ref = 1;
+                } else {
+                    ref = run_reference(&j->ms, &j->as, &rs, &j->sp, &j->refd, err, sizeof err);
+                }
+                if (ref == 1) {
+                    cJSON_ReplaceItemInObject(run, "status", cJSON_CreateString("stopped"));
+                    cJSON_ReplaceItemInObject(run, "stopped_by", cJSON_CreateString("signal"));
+                    cJSON_AddStringToObject(run, "signal",
+                                            stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+                    cJSON_AddItemToArray(warn, cJSON_CreateString("K: stopped by a signal "
+                                                                  "during the symmetric "
+                                                                  "reference run; not "
+                                                                  "computed"));
+                } else if (ref) {
                     fprintf(log, "cilium sim: symmetric reference run failed: %s\n", err);
                     rc = 1;
                 } else {
                     double K, Kmax, smax;
-                    if (sim_analysis_K(&m, o.an.kmax, as.kmax, &K, &Kmax, &smax) == 0) {
+                    if (sim_analysis_K(&m, po->an.kmax, j->as.kmax, &K, &Kmax, &smax) == 0) {
                         cJSON_AddNumberToObject(met, "K", K);
                         cJSON_AddNumberToObject(met, "K_max", Kmax);
                         cJSON_AddNumberToObject(met, "s_max", smax);
@@ -273,41 +513,65 @@ static int sim_links(FILE *log, const char *scene_path, cJSON *tree, const scene
                             warn, cJSON_CreateString("K: no joint, or a joint that never "
                                                      "bends in the symmetric run"));
                     }
-                    cJSON_AddNumberToObject(met, "pin_force_mean_sym", as.pin_force_mean);
+                    cJSON_AddNumberToObject(met, "pin_force_mean_sym", j->as.pin_force_mean);
                     cJSON_AddNumberToObject(met, "pin_force_ratio",
-                                            o.an.pin_force_mean / as.pin_force_mean);
-                    cJSON *ref = cJSON_AddObjectToObject(stats, "reference");
-                    cJSON_AddNumberToObject(ref, "wall_s", rs.wall_s);
-                    cJSON_AddNumberToObject(ref, "periods_run", rs.periods_run);
+                                            po->an.pin_force_mean / j->as.pin_force_mean);
+                    cJSON *refj = cJSON_AddObjectToObject(stats, "reference");
+                    cJSON_AddNumberToObject(refj, "wall_s", rs.wall_s);
+                    cJSON_AddNumberToObject(refj, "periods_run", rs.periods_run);
                 }
-                sim_analysis_free(&as);
+                sim_analysis_free(&j->as);
+                sim_data_free(j->refd); /* left by a stopped reference run */
             }
         }
     }
-    if (st != SIM_OK)
+    if (j->st != SIM_OK)
         fprintf(log, "cilium sim: %s: run failed: %s (partial outputs in %s)\n", scene_path,
-                d ? sim_data_error(d) : "out of memory", dir);
-    if (o.plot && st == SIM_OK) {
-        char perr[256];
-        if (plot_series_write(o.plot, &m, dir, perr, sizeof perr)) {
-            char w[300];
+                j->d ? sim_data_error(j->d) : "out of memory", od->dir);
+    if (po->plot && j->st == SIM_OK && !j->stopped) {
+        char perr[OUT_PATH_MAX + 200];
+        if (plot_series_write(po->plot, &m, od->dir, perr, sizeof perr)) {
+            char w[OUT_PATH_MAX + 220];
             snprintf(w, sizeof w, "plots: %s", perr);
             cJSON_AddItemToArray(warn, cJSON_CreateString(w));
             fprintf(log, "cilium sim: %s\n", w);
+            rc = 1;
+        } else {
+            out_record(od, "waveform.png");
+            out_record(od, "kymograph.png");
         }
     }
-    if (write_json(log, dir, sum))
+    /* every warning on stderr (the ill-posed law's was printed when it was found) */
+    cJSON *later = cJSON_Duplicate(warn, 1);
+    if (info->secant_ill_posed)
+        cJSON_DeleteItemFromArray(later, 0);
+    print_warnings(log, later);
+    cJSON_Delete(later);
+    if (write_json(od, sum) || od->failed)
         rc = 1;
+    if (opt->verbosity > 0 && j->d) {
+        sim_stats ss;
+        sim_get_stats(j->d, &ss);
+        fprintf(log,
+                "cilium sim: %d periods to t = %g in %.3g s: %ld steps, %ld rhs, %ld jac, %ld "
+                "events\n",
+                j->ri.periods_run, j->ri.t_end, j->ri.wall_s, ss.steps, ss.rhs_evals, ss.jac_evals,
+                ss.events);
+    }
+    if (j->stopped)
+        rc = 128 + (int)stop_signal;
     cJSON_Delete(sum);
-    plot_series_free(o.plot);
-    sim_data_free(d);
-    sim_analysis_free(&o.an);
-    free(o.x);
+    plot_series_free(po->plot);
+    sim_data_free(j->d);
+    sim_analysis_free(&po->an);
+    free(po->x);
     sim_model_free(&m);
+    free(j);
     return rc;
 }
 
-int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
+int cmd_sim_run_opts(FILE *log, const char *name, cJSON *tree, const char *dir,
+                     const cmd_sim_opts *opt)
 {
     char err[512];
     scene_info info;
@@ -315,18 +579,20 @@ int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
         fprintf(log, "cilium sim: %s\n", err);
         return 2;
     }
-    if (mkdir(dir, 0777) && errno != EEXIST) {
-        fprintf(log, "cilium sim: %s: %s\n", dir, strerror(errno));
-        return 1;
+    out_dir od;
+    out_dir_init(&od, log, "cilium sim");
+    int rc = out_dir_prepare(&od, dir, opt->force, sim_known_outputs);
+    if (rc) {
+        out_dir_free(&od);
+        return rc;
     }
-    int rc;
     /* the one dispatch point on the model */
     switch (info.model) {
     case SCENE_MODEL_LINKS:
-        rc = sim_links(log, name, tree, &info, dir);
+        rc = sim_links(&od, name, tree, &info, opt);
         break;
     case SCENE_MODEL_BEAM:
-        rc = beam_report_run_scene(tree, dir, NULL, err, sizeof err);
+        rc = beam_report_run(tree, &od, NULL, log, err, sizeof err);
         if (rc != 0)
             fprintf(log, "cilium sim: %s: %s\n", name, err);
         break;
@@ -335,21 +601,55 @@ int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
         rc = 2;
         break;
     }
+    if (opt->verbosity >= 0 && rc != 2)
+        print_outputs(log, &od);
+    out_dir_free(&od);
     return rc;
+}
+
+int cmd_sim_run_tree(FILE *log, const char *name, cJSON *tree, const char *dir)
+{
+    cmd_sim_opts opt = { 1, -1, 0.0, 0 }; /* the caller owns dir; quiet; no budget; no stop */
+    return cmd_sim_run_opts(log, name, tree, dir, &opt);
+}
+
+/* "123", "1.5k", "20M", "1G" (powers of 1000) into bytes; -1 when not a size. */
+static double parse_size(const char *s)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || errno || !(v >= 0) || !isfinite(v))
+        return -1;
+    double k = 1;
+    if (*end == 'k' || *end == 'K')
+        k = 1e3, end++;
+    else if (*end == 'M')
+        k = 1e6, end++;
+    else if (*end == 'G')
+        k = 1e9, end++;
+    else if (*end == 'T')
+        k = 1e12, end++;
+    if (*end == 'B')
+        end++;
+    return *end ? -1 : v * k;
 }
 
 int cmd_sim(int argc, char **argv)
 {
-    static const struct option opts[] = { { "set", required_argument, NULL, 's' },
-                                          { "out", required_argument, NULL, 'o' },
-                                          { "help", no_argument, NULL, 'h' },
-                                          { NULL, 0, NULL, 0 } };
+    static const struct option opts[] = {
+        { "set", required_argument, NULL, 's' }, { "out", required_argument, NULL, 'o' },
+        { "force", no_argument, NULL, 'f' },     { "max-output", required_argument, NULL, 'b' },
+        { "quiet", no_argument, NULL, 'q' },     { "verbose", no_argument, NULL, 'v' },
+        { "help", no_argument, NULL, 'h' },      { NULL, 0, NULL, 0 }
+    };
     const char *sets[MAX_SETS];
     size_t nsets = 0;
     const char *dir = "out";
+    cmd_sim_opts opt = { 0, 0, DEFAULT_MAX_OUTPUT, 1 };
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "s:o:h", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:o:fqvh", opts, NULL)) != -1) {
         switch (c) {
         case 's':
             if (nsets == MAX_SETS) {
@@ -360,6 +660,25 @@ int cmd_sim(int argc, char **argv)
             break;
         case 'o':
             dir = optarg;
+            break;
+        case 'f':
+            opt.force = 1;
+            break;
+        case 'b':
+            opt.max_output = parse_size(optarg);
+            if (opt.max_output < 0) {
+                fprintf(stderr,
+                        "cilium sim: --max-output %s: wants a size in bytes (suffix k, M, G; 0: "
+                        "no limit)\n",
+                        optarg);
+                return 2;
+            }
+            break;
+        case 'q':
+            opt.verbosity = -1;
+            break;
+        case 'v':
+            opt.verbosity = 1;
             break;
         case 'h':
             usage(stdout);
@@ -373,14 +692,59 @@ int cmd_sim(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    const char *path = argv[optind];
+    char found[OUT_PATH_MAX];
+    const char *path = cmd_sim_find_scene(argv[optind], found, sizeof found);
     char err[512];
     cJSON *tree = scene_load(path, sets, nsets, err, sizeof err);
     if (!tree) {
         fprintf(stderr, "cilium sim: %s\n", err);
         return 2;
     }
-    int rc = cmd_sim_run_tree(stderr, path, tree, dir);
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    stop_signal = 0;
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    int rc = cmd_sim_run_opts(stderr, path, tree, dir, &opt);
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
     cJSON_Delete(tree);
     return rc;
+}
+
+/* ---- scenes by name ---------------------------------------------------------------------- */
+
+static int is_file(const char *p)
+{
+    struct stat st;
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+const char *cmd_sim_find_scene(const char *arg, char *buf, size_t cap)
+{
+    if (is_file(arg) || !*arg || arg[0] == '/' || !strncmp(arg, "./", 2) || !strncmp(arg, "../", 3))
+        return arg;
+    const char *ext = strlen(arg) > 5 && !strcmp(arg + strlen(arg) - 5, ".json") ? "" : ".json";
+    /* beside the executable: <prefix>/bin/cilium -> <prefix>/share/cilium/scenes */
+    char exe[OUT_PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n > 0) {
+        exe[n] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = 0;
+            int k = snprintf(buf, cap, "%s/../share/cilium/scenes/%s%s", exe, arg, ext);
+            if (k > 0 && (size_t)k < cap && is_file(buf))
+                return buf;
+        }
+    }
+#ifdef CILIUM_SCENES_DIR
+    /* run from the build tree: the source tree's scenes/ */
+    int k = snprintf(buf, cap, "%s/%s%s", CILIUM_SCENES_DIR, arg, ext);
+    if (k > 0 && (size_t)k < cap && is_file(buf))
+        return buf;
+#endif
+    return arg; /* not found: the loader names it */
 }

@@ -19,4 +19,21 @@ int cmd_sim(int argc, char **argv);
  * else shares dir or log: `cilium sweep` runs it from several threads. */
 int cmd_sim_run_tree(FILE *log, const char *name, struct cJSON *tree, const char *dir);
 
+/* The same with cilium sim's options. */
+typedef struct {
+    int force;         /* replace an earlier run's files in dir (else refuse a non-empty dir) */
+    int verbosity;     /* -1 quiet (errors and warnings), 0 where the outputs went, 1 stats */
+    double max_output; /* bytes the CSV series may take (0: no limit) */
+    int stoppable;     /* SIGINT/SIGTERM stop the run (one run at a time: cilium sim only) */
+} cmd_sim_opts;
+
+int cmd_sim_run_opts(FILE *log, const char *name, struct cJSON *tree, const char *dir,
+                     const cmd_sim_opts *opt);
+
+/* A scene argument as a path: the file itself when it exists, else NAME[.json] among the
+ * installed scenes (<prefix>/share/cilium/scenes beside <prefix>/bin/cilium), else in the
+ * source tree's scenes/ (a build tree's binary). buf holds a found path; returns arg when
+ * nothing is found (the loader then names it). */
+const char *cmd_sim_find_scene(const char *arg, char *buf, size_t cap);
+
 #endif

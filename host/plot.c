@@ -1,6 +1,8 @@
 /* plot.c: PLplot helpers (see plot.h). */
 #include "plot.h"
 
+#include "out.h"
+
 #include <math.h>
 #include <plplot/plplot.h>
 #include <stdio.h>
@@ -9,6 +11,7 @@
 
 struct plot_series {
     size_t N;
+    int si;               /* axis units: SI or dimensionless */
     int cap, count, head; /* ring of cap samples */
     double *t;            /* [cap] */
     double *xy;           /* [cap][2(N+1)] */
@@ -77,6 +80,57 @@ void plot_open(const char *path, int width, int height)
     plcol0(15);
 }
 
+void plot_page_open(plot_page *pg, const char *path, int width, int height)
+{
+    snprintf(pg->path, sizeof pg->path, "%s", path);
+    pg->buf = NULL;
+    pg->len = 0;
+    FILE *mem = open_memstream(&pg->buf, &pg->len);
+    pg->ok = mem != NULL;
+    plsdev("pngcairo");
+    if (mem)
+        plsfile(mem); /* PLplot closes it at plend: buf, len then hold the PNG */
+    else
+        plsfnam("/dev/null");
+    plspage(0, 0, width, height, 0, 0);
+    plscolbg(255, 255, 255);
+    plinit();
+    plscol0(15, 0, 0, 0);
+    plcol0(15);
+}
+
+int plot_page_close(plot_page *pg, char *err, size_t errlen)
+{
+    plend();
+    static const unsigned char sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
+    int rc = 0;
+    if (!pg->ok || !pg->buf || pg->len < 20 || memcmp(pg->buf, sig, 8) ||
+        memcmp(pg->buf + pg->len - 8, "IEND", 4)) {
+        snprintf(err, errlen, "%s: the plot was not rendered (out of memory?)", pg->path);
+        rc = -1;
+    } else {
+        rc = out_write_path(pg->path, pg->buf, pg->len, err, errlen);
+    }
+    free(pg->buf);
+    pg->buf = NULL;
+    pg->len = 0;
+    return rc;
+}
+
+void plot_cmap_diverging(void)
+{
+    static const double pos[] = { 0.0, 0.5, 1.0 }, r[] = { 0.13, 1.0, 0.70 },
+                        g[] = { 0.30, 1.0, 0.09 }, b[] = { 0.68, 1.0, 0.17 };
+    plscmap1n(256);
+    plscmap1l(1, 3, pos, r, g, b, NULL);
+}
+
+void plot_series_set_si(plot_series *p, int si)
+{
+    if (p)
+        p->si = si;
+}
+
 void plot_colorbar(double lo, double hi, const char *label)
 {
     if (!(hi > lo))
@@ -94,11 +148,17 @@ void plot_colorbar(double lo, double hi, const char *label)
                (PLFLT_MATRIX)rows);
 }
 
-static void start(const char *dir, const char *name)
+/* A page for dir/name; 0, or -1 when the path does not fit. */
+static int start(plot_page *pg, const char *dir, const char *name, char *err, size_t errlen)
 {
     char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    plot_open(path, 900, 700);
+    int k = snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (k < 0 || (size_t)k >= sizeof path) {
+        snprintf(err, errlen, "%.200s.../%s: path too long", dir, name);
+        return -1;
+    }
+    plot_page_open(pg, path, 900, 700);
+    return 0;
 }
 
 int plot_series_write(const plot_series *p, const sim_model *m, const char *dir, char *err,
@@ -109,7 +169,15 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
         snprintf(err, errlen, "too few samples or joints to plot");
         return -1;
     }
-    /* waveform: every shape of the last period, equal axes */
+    const char *lu = p->si ? "m" : "dimensionless", *tu = p->si ? "s" : "dimensionless";
+    char xl[64], yl[64], tl[64], kl[64];
+    snprintf(xl, sizeof xl, "x (%s)", lu);
+    snprintf(yl, sizeof yl, "y (%s)", lu);
+    snprintf(tl, sizeof tl, "t (%s)", tu);
+    snprintf(kl, sizeof kl, p->si ? "#gk (1/m)" : "#gk (dimensionless)");
+    double t0 = p->t[ring(p, 0)], t1 = p->t[ring(p, p->count - 1)];
+
+    /* waveform: every shape of the last period, equal axes, coloured by time (the bar) */
     double lo = 0, hi = 0;
     for (int j = 0; j < p->count; j++) {
         const double *xy = p->xy + ring(p, j) * 2 * (N + 1);
@@ -119,19 +187,32 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
         }
     }
     double pad = 0.05 * (hi - lo + 1e-12);
-    start(dir, "waveform.png");
-    plenv(lo - pad, hi + pad, lo - pad, hi + pad, 1, 0);
-    pllab("x", "y", "waveform over the last period");
-    plcol0(15);
+    plot_page pg;
+    if (start(&pg, dir, "waveform.png", err, errlen))
+        return -1;
+    static const double pos[] = { 0.0, 0.25, 0.5, 0.75, 1.0 },
+                        r[] = { 0.27, 0.23, 0.13, 0.37, 0.99 },
+                        g[] = { 0.00, 0.32, 0.57, 0.79, 0.91 },
+                        b[] = { 0.33, 0.55, 0.55, 0.36, 0.14 }; /* dark violet to yellow */
+    plscmap1n(256);
+    plscmap1l(1, 5, pos, r, g, b, NULL);
+    pladv(0);
+    plvpas(0.1, 0.82, 0.1, 0.9, 1.0); /* square: equal scales on the equal ranges */
+    plwind(lo - pad, hi + pad, lo - pad, hi + pad);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    pllab(xl, yl, "waveform over the last period, coloured by time");
     int stride = p->count > 40 ? p->count / 40 : 1;
     for (int j = 0; j < p->count; j += stride) {
         const double *xy = p->xy + ring(p, j) * 2 * (N + 1);
-        plcol0(1 + (j / stride) % 14);
+        plcol1(t1 > t0 ? (p->t[ring(p, j)] - t0) / (t1 - t0) : 0.0);
         plline((PLINT)(N + 1), xy, xy + N + 1);
     }
-    plend();
+    plot_colorbar(t0, t1, tl);
+    if (plot_page_close(&pg, err, errlen))
+        return -1;
 
-    /* kymograph: kappa over (t, s), image columns t, rows s */
+    /* kymograph: kappa over (t, s), image columns t, rows s; the colours span -kmax..kmax, as
+     * the colour bar says (plimagefr's value range; plimage would stretch min..max) */
     size_t nj = N - 1;
     double **rows = malloc((size_t)p->count * sizeof *rows);
     if (!rows) {
@@ -147,17 +228,21 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
     double L = 0.0;
     for (size_t k = 0; k < N; k++)
         L += m->h[k];
-    double t0 = p->t[ring(p, 0)], t1 = p->t[ring(p, p->count - 1)];
-    start(dir, "kymograph.png");
+    if (start(&pg, dir, "kymograph.png", err, errlen)) {
+        free(rows);
+        return -1;
+    }
+    plot_cmap_diverging();
     pladv(0);
     plvpor(0.1, 0.82, 0.1, 0.9);
-    plwind(t0, t1, 0.0, 1.0);
+    double s0 = m->h[0] / L, s1 = 1.0 - m->h[N - 1] / L;
+    plwind(t0, t1, s0, s1 > s0 ? s1 : s0 + 1e-9);
+    pllab(tl, "s / L (joints, base to tip)", "curvature #gk(s, t), last period");
+    plimagefr((PLFLT_MATRIX)rows, p->count, (PLINT)nj, t0, t1, s0, s1 > s0 ? s1 : s0 + 1e-9, -kmax,
+              kmax, -kmax, kmax, NULL, NULL);
+    plcol0(15);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-    pllab("t", "s / L", "curvature kappa(s, t), last period");
-    plimage((PLFLT_MATRIX)rows, p->count, (PLINT)nj, t0, t1, m->h[0] / L, 1.0 - m->h[N - 1] / L,
-            -kmax, kmax, t0, t1, m->h[0] / L, 1.0 - m->h[N - 1] / L);
-    plot_colorbar(-kmax, kmax, "kappa");
-    plend();
+    plot_colorbar(-kmax, kmax, kl);
     free(rows);
-    return 0;
+    return plot_page_close(&pg, err, errlen);
 }

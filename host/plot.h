@@ -14,8 +14,24 @@
 #include <stddef.h>
 
 /* Start a PNG page at path, width x height pixels: white background, colour 15 black (axes
- * and labels) and selected. End it with plend(). */
+ * and labels) and selected. End it with plend(). PLplot does not report a failed write: the
+ * outputs that must be checked use plot_page instead. */
 void plot_open(const char *path, int width, int height);
+
+/* A PNG page rendered in memory (as plot_open sets it up) and written, checked, by
+ * plot_page_close: 0, or -1 with err naming the file (cannot render, cannot write). */
+typedef struct {
+    char path[4096];
+    char *buf;
+    size_t len;
+    int ok;
+} plot_page;
+
+void plot_page_open(plot_page *pg, const char *path, int width, int height);
+int plot_page_close(plot_page *pg, char *err, size_t errlen);
+
+/* A diverging blue-white-red cmap1: white at the middle (0 of a symmetric range). */
+void plot_cmap_diverging(void);
 
 /* A colour bar of the current cmap1 from lo to hi, labelled, at the right of the page (keep
  * the plot's viewport right edge at or below 0.84). */
@@ -30,7 +46,12 @@ void plot_series_free(plot_series *p);
 void plot_series_add(plot_series *p, const sim_model *m, double t, const double *x, const double *y,
                      const double *alpha);
 
-/* Write DIR/waveform.png and DIR/kymograph.png. Returns 0 or -1 with a message. */
+/* The scene's units for the axis labels: 1 SI (m, s), 0 dimensionless (the default). */
+void plot_series_set_si(plot_series *p, int si);
+
+/* Write DIR/waveform.png and DIR/kymograph.png. Returns 0 or -1 with a message naming the
+ * file. The waveform's curves are coloured by their time (the colour bar); the kymograph's
+ * colours span -max..+max |kappa| like its colour bar, white at kappa = 0. */
 int plot_series_write(const plot_series *p, const sim_model *m, const char *dir, char *err,
                       size_t errlen);
 
