@@ -481,6 +481,27 @@ int cmd_mock(int argc, char **argv)
     }
     if (nids == 0)
         ids[nids++] = 1;
+    /* a fault that would inject nothing is refused: corrupt=K flips byte K of every reply, so K
+     * lies within the shortest (a status packet with no parameters); wrong-id=ID must differ
+     * from every servo's own ID */
+    if (faults.on[SERVO_FAULT_CORRUPT] &&
+        (faults.arg[SERVO_FAULT_CORRUPT] < 0 ||
+         (size_t)faults.arg[SERVO_FAULT_CORRUPT] >= DXL_STATUS_SIZE_MAX(0))) {
+        fprintf(stderr,
+                "cilium mock: --fault corrupt=%ld: byte K of every reply is 0..%u (a reply with "
+                "no parameters has %u bytes)\n",
+                (long)faults.arg[SERVO_FAULT_CORRUPT], (unsigned)DXL_STATUS_SIZE_MAX(0) - 1u,
+                (unsigned)DXL_STATUS_SIZE_MAX(0));
+        return 2;
+    }
+    for (size_t i = 0; faults.on[SERVO_FAULT_WRONG_ID] && i < nids; i++)
+        if (faults.arg[SERVO_FAULT_WRONG_ID] == ids[i]) {
+            fprintf(stderr,
+                    "cilium mock: --fault wrong-id=%u: that is servo %u's own ID (nothing would "
+                    "be wrong); give another ID\n",
+                    ids[i], ids[i]);
+            return 2;
+        }
 
     servo_bus *b = &the_bus;
     servo_bus_init(b, &plant, &faults);

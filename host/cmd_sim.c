@@ -581,6 +581,7 @@ int cmd_sim_run_opts(FILE *log, const char *name, cJSON *tree, const char *dir,
     }
     out_dir od;
     out_dir_init(&od, log, "cilium sim");
+    od.quiet = opt->verbosity < 0;
     int rc = out_dir_prepare(&od, dir, opt->force, sim_known_outputs);
     if (rc) {
         out_dir_free(&od);

@@ -5,6 +5,7 @@
 #include "cmd_sweep.h"
 
 #include "cmd_sim.h"
+#include "out.h"
 #include "plot.h"
 #include "scene.h"
 
@@ -16,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -36,17 +38,22 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: cilium sweep SCENE --grid key.path=VALUES [--grid ...] [--set key.path=v]...\n"
             "                    [--out DIR] [--metric NAME]... [--map NAME]... [--threads N]\n"
-            "                    [--max-points K] [--title TEXT]\n"
+            "                    [--max-points K] [--title TEXT] [--force] [--quiet | --verbose]\n"
             "  runs every point of the Cartesian grid as `cilium sim` would, into\n"
             "  DIR/points/<index>/ (default DIR: sweep), in parallel; writes DIR/sweep.csv\n"
             "  (index, grid values, status, metrics, wall_s) and DIR/map-<NAME>.png (a heat map\n"
-            "  over the first two grid keys, a line plot for one key).\n"
+            "  over the first two grid keys, a line plot for one key; a key whose values\n"
+            "  are log-spaced gets a logarithmic axis). sweep.csv's ill_posed column is 1\n"
+            "  at a point whose law is ill-posed (tanh-secant above E_L/E_R = 11.016).\n"
             "  VALUES: v1,v2,...  lin:a:b:n  log:a:b:n.  filament.stiffness.ratio=R means\n"
             "  E_L = R x E_R. --metric: a key of summary.metrics, or a dotted path in the\n"
-            "  summary (run.periods_run, stats.steps); default every number in metrics.\n"
-            "  --map: metrics to plot (default K, else the first column). A DIR holding the\n"
-            "  same sweep is resumed (points with a record are not rerun); another sweep's DIR\n"
-            "  is refused. --max-points: run at most K points now (resume later).\n"
+            "  summary (run.periods_run, stats.steps); default every number in metrics. An\n"
+            "  unknown metric is refused (exit 2).\n"
+            "  --map: metrics to plot, one PNG each (default K, else the first column). A DIR\n"
+            "  holding the same sweep is resumed (points with a record are not rerun); another\n"
+            "  sweep's DIR is refused, and so is a DIR holding other files unless --force.\n"
+            "  --max-points: run at most K points now (resume later). --quiet: no progress;\n"
+            "  --verbose: a line per point.\n"
             "  Exit 0 all points ran, 1 some failed, 2 bad usage, grid or scene.\n");
 }
 
@@ -198,6 +205,12 @@ static int axis_parse(axis *a, const char *arg, char *err, size_t errlen)
         }
         s = e ? e + 1 : s + len;
     }
+    if (a->numeric && n == 2 && a->num[0] > 0 && a->num[1] > 0) {
+        /* two values a decade or more apart: a log axis (a linear one would put a cell edge
+         * below zero) */
+        double r = a->num[1] / a->num[0];
+        a->log = r >= 10 || r <= 0.1;
+    }
     if (a->numeric && n >= 3) {
         int pos = 1;
         for (int i = 0; i < n; i++)
@@ -234,7 +247,54 @@ typedef struct {
     long max_points;
     const char *title;
     long npoints;
+    int force, verbosity;
 } sweep_opts;
+
+/* The metrics a point's summary.metrics may hold (cmd_sim.c's N-link ones, beam_report.c's):
+ * a bare --metric or --map name must be one of them (or NAME_i of an array one). */
+static const char *const known_metrics[] = { "tip_amplitude",
+                                             "K",
+                                             "K_max",
+                                             "s_max",
+                                             "pin_force_mean",
+                                             "pin_force_mean_sym",
+                                             "pin_force_ratio",
+                                             "pump_force",
+                                             "decay_length",
+                                             "decay_length_l2",
+                                             "decay_length_0",
+                                             "decay_length_ratio",
+                                             "decay_length_0_l2",
+                                             "decay_length_ratio_l2",
+                                             "decay_length_ratio_harmonic_estimate",
+                                             "curvature_min",
+                                             "curvature_max",
+                                             NULL };
+
+/* A --metric/--map name that can exist: a known metric (or NAME_<digit>), or a dotted path into
+ * the record's summary parts (metrics., run., stats.). */
+static int metric_name_ok(const char *name)
+{
+    if (strchr(name, '.'))
+        return !strncmp(name, "metrics.", 8) || !strncmp(name, "run.", 4) ||
+               !strncmp(name, "stats.", 6);
+    size_t n = strlen(name);
+    for (size_t i = 0; known_metrics[i]; i++) {
+        size_t k = strlen(known_metrics[i]);
+        if (!strcmp(name, known_metrics[i]))
+            return 1;
+        if (n == k + 2 && !strncmp(name, known_metrics[i], k) && name[k] == '_' &&
+            name[k + 1] >= '0' && name[k + 1] <= '9')
+            return 1;
+    }
+    return 0;
+}
+
+static void known_metrics_list(FILE *f)
+{
+    for (size_t i = 0; known_metrics[i]; i++)
+        fprintf(f, "%s%s", i ? ", " : "", known_metrics[i]);
+}
 
 /* Index -> value index along each axis (the first key varies slowest). */
 static void point_coords(const sweep_opts *o, long index, int *c)
@@ -281,7 +341,7 @@ static int write_atomic(const char *path, const char *text)
     FILE *f = fopen(tmp, "w");
     if (!f)
         return -1;
-    int ok = fputs(text, f) >= 0;
+    int ok = fputs(text, f) >= 0 && fflush(f) == 0 && !ferror(f);
     if (fclose(f))
         ok = 0;
     if (!ok || rename(tmp, path)) {
@@ -587,8 +647,8 @@ static void csv_number(FILE *f, double v)
     fprintf(f, ",%s", t);
 }
 
-static int write_csv(const sweep_opts *o, cJSON *const *recs, const column *cols, int ncols,
-                     char *err, size_t errlen)
+static int write_csv(const sweep_opts *o, cJSON *const *recs, const unsigned char *ill,
+                     const column *cols, int ncols, char *err, size_t errlen)
 {
     char path[4200];
     pjoin(path, sizeof path, o->dir, "sweep.csv");
@@ -602,7 +662,7 @@ static int write_csv(const sweep_opts *o, cJSON *const *recs, const column *cols
     fprintf(f, "index");
     for (int k = 0; k < o->naxes; k++)
         fprintf(f, ",%s", o->axes[k].key);
-    fprintf(f, ",status");
+    fprintf(f, ",status,ill_posed");
     for (int c = 0; c < ncols; c++)
         fprintf(f, ",%s", cols[c].name);
     fprintf(f, ",wall_s\n");
@@ -615,7 +675,7 @@ static int write_csv(const sweep_opts *o, cJSON *const *recs, const column *cols
         for (int k = 0; k < o->naxes; k++)
             fprintf(f, ",%s", o->axes[k].text[c[k]]);
         const cJSON *st = cJSON_GetObjectItemCaseSensitive(recs[i], "status");
-        fprintf(f, ",%s", cJSON_IsString(st) ? st->valuestring : "unknown");
+        fprintf(f, ",%s,%d", cJSON_IsString(st) ? st->valuestring : "unknown", ill[i] ? 1 : 0);
         for (int k = 0; k < ncols; k++)
             csv_number(f, column_value(recs[i], &cols[k]));
         const cJSON *w = cJSON_GetObjectItemCaseSensitive(recs[i], "wall_s");
@@ -643,9 +703,20 @@ static const char *axis_label(const axis *a)
     return d ? d + 1 : a->key;
 }
 
-static void plot_start(const char *path)
+static void plot_start(plot_page *pg, const char *path)
 {
-    plot_open(path, 800, 600);
+    plot_page_open(pg, path, 800, 600);
+}
+
+/* End a map's page: written and checked (a failure reported, naming the file). */
+static int plot_finish(plot_page *pg)
+{
+    char err[OUT_PATH_MAX + 200];
+    if (plot_page_close(pg, err, sizeof err)) {
+        fprintf(stderr, "cilium sweep: %s\n", err);
+        return -1;
+    }
+    return 0;
 }
 
 /* Cell edges of a grid axis in plot coordinates (log10 when log): midpoints, ends mirrored. */
@@ -684,6 +755,7 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
         return -1;
     }
     long per = (long)ax->n * ay->n, nslices = o->npoints / per;
+    int rc = 0;
     double *ex = malloc((size_t)(ax->n + ay->n + 2) * sizeof(double)), *ey = ex + ax->n + 1;
     if (!ex)
         return -1;
@@ -704,7 +776,8 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
         char file[256];
         snprintf(file, sizeof file, "map-%.150s%s.png", col->name, suffix);
         pjoin(path, sizeof path, o->dir, file);
-        plot_start(path);
+        plot_page pg;
+        plot_start(&pg, path);
         static const double pos[] = { 0.0, 0.5, 1.0 }, r[] = { 1.0, 0.99, 0.75 },
                             g[] = { 1.0, 0.60, 0.20 }, b[] = { 0.80, 0.24, 0.15 };
         plscmap1l(1, 3, pos, r, g, b, NULL);
@@ -744,15 +817,17 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
                             axis_label(&o->axes[k]), o->axes[k].text[c0[k]]);
         pllab(axis_label(ax), axis_label(ay), title);
         plot_colorbar(lo, hi, col->name);
-        plend();
+        if (plot_finish(&pg))
+            rc = -1;
     }
     free(ex);
-    return 0;
+    return rc;
 }
 
-/* One key: the maps' metrics against it, one PNG with every --map metric. */
-static int plot_lines(const sweep_opts *o, cJSON *const *recs, const column *cols, int ncols)
+/* One key: a metric against it (one PNG per metric: an axis never mixes metrics). */
+static int plot_lines(const sweep_opts *o, cJSON *const *recs, const column *cols)
 {
+    const int ncols = 1;
     const axis *a = &o->axes[0];
     if (!a->numeric) {
         fprintf(stderr, "cilium sweep: plot: the grid key must be numeric\n");
@@ -784,11 +859,12 @@ static int plot_lines(const sweep_opts *o, cJSON *const *recs, const column *col
     char file[256];
     snprintf(file, sizeof file, "map-%.150s.png", cols[0].name);
     pjoin(path, sizeof path, o->dir, file);
-    plot_start(path);
+    plot_page pg;
+    plot_start(&pg, path);
     plschr(0, 0.9);
     double head = ncols > 1 ? 0.08 * (double)ncols * (hi - lo + 2 * pad) : 0.0; /* legend room */
     plenv(srt[0] - xpad, srt[n - 1] + xpad, lo - pad, hi + pad + head, 0, a->log ? 10 : 0);
-    pllab(axis_label(a), ncols == 1 ? cols[0].name : "value", o->title ? o->title : cols[0].name);
+    pllab(axis_label(a), cols[0].name, o->title ? o->title : cols[0].name);
     const char *names[MAX_MAPS];
     PLINT opts[MAX_MAPS], lcol[MAX_MAPS], lsty[MAX_MAPS], pcol[MAX_MAPS], pnum[MAX_MAPS];
     PLFLT lwid[MAX_MAPS], pscale[MAX_MAPS];
@@ -826,9 +902,8 @@ static int plot_lines(const sweep_opts *o, cJSON *const *recs, const column *col
                  0, 0, ncols, opts, 1.0, 0.8, 2.0, 0.0, tcol, names, NULL, NULL, NULL, NULL, lcol,
                  lsty, lwid, pcol, pscale, pnum, psym);
     }
-    plend();
     free(x);
-    return 0;
+    return plot_finish(&pg);
 }
 
 /* ---- the spec (resume check) --------------------------------------------------------------- */
@@ -870,9 +945,35 @@ static const char *spec_diff(const cJSON *a, const cJSON *b)
 static int check_dir(const sweep_opts *o, const cJSON *spec, char *err, size_t errlen)
 {
     char path[4200];
+    /* room for points/<index>/ and the longest file a point writes */
+    if (strlen(o->dir) + 16 + OUT_NAME_ROOM >= OUT_PATH_MAX) {
+        snprintf(err, errlen,
+                 "--out %.80s...: path of %zu characters; the points' files inside it would not "
+                 "fit in %d (use a shorter --out)",
+                 o->dir, strlen(o->dir), OUT_PATH_MAX);
+        return 2;
+    }
     if (mkdir(o->dir, 0777) && errno != EEXIST) {
         snprintf(err, errlen, "--out %s: %s", o->dir, strerror(errno));
-        return 1;
+        return errno == ENAMETOOLONG ? 2 : 1;
+    }
+    pjoin(path, sizeof path, o->dir, "sweep.json");
+    struct stat st;
+    if (stat(path, &st) != 0 && !o->force) {
+        /* not a sweep's DIR: it must be empty (an earlier run's files would sit beside ours) */
+        DIR *d = opendir(o->dir);
+        int n = 0;
+        for (struct dirent *e = d ? readdir(d) : NULL; e; e = readdir(d))
+            n += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
+        if (d)
+            closedir(d);
+        if (n) {
+            snprintf(err, errlen,
+                     "--out %s holds %d file(s) but no sweep.json (not a sweep's directory); "
+                     "use --force to write into it anyway, or another --out",
+                     o->dir, n);
+            return 2;
+        }
     }
     pjoin(path, sizeof path, o->dir, "points");
     if (mkdir(path, 0777) && errno != EEXIST) {
@@ -917,6 +1018,9 @@ static int parse_args(int argc, char **argv, sweep_opts *o)
                                           { "threads", required_argument, NULL, 'j' },
                                           { "max-points", required_argument, NULL, 'k' },
                                           { "title", required_argument, NULL, 't' },
+                                          { "force", no_argument, NULL, 'f' },
+                                          { "quiet", no_argument, NULL, 'q' },
+                                          { "verbose", no_argument, NULL, 'v' },
                                           { "help", no_argument, NULL, 'h' },
                                           { NULL, 0, NULL, 0 } };
     memset(o, 0, sizeof *o);
@@ -925,7 +1029,7 @@ static int parse_args(int argc, char **argv, sweep_opts *o)
     char err[600];
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "g:s:o:m:p:j:k:t:h", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "g:s:o:m:p:j:k:t:fqvh", opts, NULL)) != -1) {
         char *end;
         switch (c) {
         case 'g':
@@ -961,11 +1065,23 @@ static int parse_args(int argc, char **argv, sweep_opts *o)
                 fprintf(stderr, "cilium sweep: too many --metric (max %d)\n", MAX_METRICS);
                 return 2;
             }
+            if (!metric_name_ok(optarg)) {
+                fprintf(stderr, "cilium sweep: --metric %s: not a metric (one of: ", optarg);
+                known_metrics_list(stderr);
+                fprintf(stderr, "; or a path metrics.NAME, run.KEY, stats.KEY)\n");
+                return 2;
+            }
             o->metrics[o->nmetrics++] = optarg;
             break;
         case 'p':
             if (o->nmaps == MAX_MAPS) {
                 fprintf(stderr, "cilium sweep: too many --map (max %d)\n", MAX_MAPS);
+                return 2;
+            }
+            if (!metric_name_ok(optarg)) {
+                fprintf(stderr, "cilium sweep: --map %s: not a metric (one of: ", optarg);
+                known_metrics_list(stderr);
+                fprintf(stderr, "; or a path metrics.NAME, run.KEY, stats.KEY)\n");
                 return 2;
             }
             o->maps[o->nmaps++] = optarg;
@@ -987,6 +1103,15 @@ static int parse_args(int argc, char **argv, sweep_opts *o)
             break;
         case 't':
             o->title = optarg;
+            break;
+        case 'f':
+            o->force = 1;
+            break;
+        case 'q':
+            o->verbosity = -1;
+            break;
+        case 'v':
+            o->verbosity = 1;
             break;
         case 'h':
             usage(stdout);
@@ -1047,9 +1172,10 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
     cJSON **trees = calloc((size_t)o.npoints, sizeof *trees);
     cJSON **recs = calloc((size_t)o.npoints, sizeof *recs);
     unsigned char *mine = calloc((size_t)o.npoints, 1);
+    unsigned char *ill = calloc((size_t)o.npoints, 1); /* the point's law is ill-posed */
     int *todo = calloc((size_t)o.npoints + 1, sizeof *todo);
     cJSON *base = NULL, *spec = NULL;
-    if (!trees || !recs || !mine || !todo) {
+    if (!trees || !recs || !mine || !ill || !todo) {
         fprintf(stderr, "cilium sweep: out of memory\n");
         rc = 1;
         goto done;
@@ -1091,6 +1217,10 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
             goto done;
         }
         drop_plots(trees[i]);
+        scene_info si;
+        char verr[512];
+        ill[i] =
+            scene_validate("point", trees[i], &si, verr, sizeof verr) == 0 && si.secant_ill_posed;
     }
 
     /* rank 0: create or check DIR, collect the records already there; the plan to all ranks */
@@ -1128,7 +1258,14 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
     int nmine = 0;
     for (int k = rank; k < plan[1]; k += nranks)
         todo[nmine++] = todo[k];
-    progress pg = { o.npoints, resumed, 0, nmine, 0, now_s(), isatty(2), rank != 0 };
+    progress pg = { o.npoints,
+                    resumed,
+                    0,
+                    nmine,
+                    0,
+                    now_s(),
+                    isatty(2) && o.verbosity <= 0,
+                    rank != 0 || o.verbosity < 0 };
     if (rank == 0 && nranks > 1)
         fprintf(stderr, "cilium sweep: %d points over %d ranks (progress: rank 0's share)\n",
                 plan[1], nranks);
@@ -1199,7 +1336,22 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
     column cols[MAX_COLUMNS];
     int ncols = choose_columns(&o, recs, cols);
     rc = failed ? 1 : 0;
-    if (write_csv(&o, recs, cols, ncols, err, sizeof err)) {
+    /* a --metric no point that ran has: a name this scene never reports (exit 2) */
+    for (int c = 0; c < ncols && have > failed; c++) {
+        int any = 0;
+        for (long i = 0; i < o.npoints && !any; i++) {
+            const cJSON *v = recs[i] ? metric_item(recs[i], cols[c].path) : NULL;
+            any = cJSON_IsNumber(v) || cJSON_IsArray(v);
+        }
+        if (!any && o.nmetrics) {
+            fprintf(stderr,
+                    "cilium sweep: --metric %s: no point's summary has it (does the scene's "
+                    "outputs list ask for it?); its column is nan\n",
+                    cols[c].name);
+            rc = 2;
+        }
+    }
+    if (write_csv(&o, recs, ill, cols, ncols, err, sizeof err)) {
         fprintf(stderr, "cilium sweep: %s\n", err);
         rc = 1;
     }
@@ -1219,11 +1371,22 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
             for (int c = 0; c < ncols; c++)
                 if (!strcmp(cols[c].name, maps[m].name))
                     maps[m] = cols[c];
-        if (o.naxes == 1 && nm > 0)
-            plot_lines(&o, recs, maps, nm);
-        else
-            for (int m = 0; m < nm; m++)
-                plot_heatmaps(&o, recs, &maps[m]);
+        for (int m = 0; m < nm; m++) {
+            int bad = 0;
+            for (long i = 0; i < o.npoints; i++)
+                bad |= isfinite(column_value(recs[i], &maps[m]));
+            if (!bad) {
+                fprintf(stderr, "cilium sweep: --map %s: no point has a value for it%s\n",
+                        maps[m].name, o.nmaps ? "" : " (no plot)");
+                if (o.nmaps && rc == 0)
+                    rc = 2;
+                continue;
+            }
+            if ((o.naxes == 1 ? plot_lines(&o, recs, &maps[m])
+                              : plot_heatmaps(&o, recs, &maps[m])) &&
+                rc == 0)
+                rc = 1;
+        }
     } else {
         fprintf(stderr,
                 "cilium sweep: %ld of %ld points done (--max-points); rerun the same command "
@@ -1246,6 +1409,7 @@ done:
     free(trees);
     free(recs);
     free(mine);
+    free(ill);
     free(todo);
     cJSON_Delete(base);
     cJSON_Delete(spec);

@@ -111,7 +111,7 @@ int out_dir_prepare(out_dir *o, const char *dir, int force, const char *const *k
             dir, listed);
         return 2;
     }
-    if (force && off)
+    if (force && off && !o->quiet)
         say(o, "--out %s: kept files this tool did not write: %s", dir, listed);
     return 0;
 }

@@ -33,6 +33,7 @@ typedef struct {
     char **names;    /* [n] files written, in the order opened */
     size_t n, cap;
     int failed; /* a write failed (reported) */
+    int quiet;  /* no notes (only errors) */
     char err[OUT_PATH_MAX +
              256]; /* the last failure's message (also printed when log is not NULL) */
 } out_dir;
