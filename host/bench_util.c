@@ -359,7 +359,7 @@ int bench_table_write(const bench_table *t, const char *dir, const char *mode, c
             csv_num(f, v[k]);
         fprintf(f, ",%s,%d\n", r->note, r->ok);
     }
-    if (fclose(f)) {
+    if (ferror(f) | fclose(f)) {
         snprintf(err, errlen, "%s: %s", path, strerror(errno));
         return -1;
     }
@@ -391,7 +391,7 @@ int bench_table_write(const bench_table *t, const char *dir, const char *mode, c
     cJSON_Delete(o);
     snprintf(path, sizeof path, "%s/bench.json", dir);
     f = fopen(path, "w");
-    int rc = f && s && fputs(s, f) >= 0 && fputc('\n', f) != EOF ? 0 : -1;
+    int rc = f && s && fputs(s, f) >= 0 && fputc('\n', f) != EOF && !ferror(f) ? 0 : -1;
     if (f && fclose(f))
         rc = -1;
     cJSON_free(s);
@@ -420,7 +420,8 @@ static int usable(const bench_row *r)
            isfinite(r->time) && r->time > 0;
 }
 
-static int plot_model(const bench_table *t, const char *model, const char *path)
+static int plot_model(const bench_table *t, const char *model, const char *path, char *err,
+                      size_t errlen)
 {
     double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
     const char *methods[16];
@@ -441,12 +442,16 @@ static int plot_model(const bench_table *t, const char *model, const char *path)
     }
     if (nm == 0)
         return 0;
-    plot_open(path, 800, 600);
+    plot_page pg;
+    plot_page_open(&pg, path, 800, 600);
     double px = fmax(0.1, 0.05 * (xhi - xlo)), py = fmax(0.2, 0.05 * (yhi - ylo));
     plenv(xlo - px, xhi + px, ylo - py, yhi + py, 0, 30); /* 30: log x and log y axes */
     char title[96];
     snprintf(title, sizeof title, "work-precision: %s", model);
-    pllab("wall ms per simulated period", "error against the reference", title);
+    pllab("wall time per simulated period (ms)",
+          strstr(model, "beam") ? "relative error against the reference (dimensionless)"
+                                : "max joint-angle error against the reference (rad)",
+          title);
     static const PLINT palette[] = { 1, 9, 3, 13, 8, 10, 14, 11, 12, 4 };
     PLINT colours[16], styles[16], opt[16];
     PLFLT lws[16];
@@ -479,8 +484,7 @@ static int plot_model(const bench_table *t, const char *model, const char *path)
              PL_POSITION_RIGHT | PL_POSITION_TOP, 0.02, 0.02, 0.1, 0, 15, 1, 0, 0, (PLINT)nm, opt,
              1.0, 1.0, 2.0, 1.0, colours, texts, NULL, NULL, NULL, NULL, colours, styles, lws, NULL,
              NULL, NULL, NULL);
-    plend();
-    return 0;
+    return plot_page_close(&pg, err, errlen);
 }
 
 int bench_plot_wp(const bench_table *t, const char *dir, char *err, size_t errlen)
@@ -501,7 +505,8 @@ int bench_plot_wp(const bench_table *t, const char *dir, char *err, size_t errle
         char s[64], path[4200];
         slug(r->model, s, sizeof s);
         snprintf(path, sizeof path, "%s/wp_%s.png", dir, s);
-        plot_model(t, r->model, path);
+        if (plot_model(t, r->model, path, err, errlen))
+            return -1;
     }
     return 0;
 }
