@@ -602,6 +602,8 @@ int cmd_sim_run_opts(FILE *log, const char *name, cJSON *tree, const char *dir,
         rc = 2;
         break;
     }
+    if (out_dir_finish(&od) && rc == 0)
+        rc = 1;
     if (opt->verbosity >= 0 && rc != 2)
         print_outputs(log, &od);
     out_dir_free(&od);

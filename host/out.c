@@ -35,8 +35,32 @@ void out_dir_free(out_dir *o)
     for (size_t i = 0; i < o->n; i++)
         free(o->names[i]);
     free(o->names);
-    o->names = NULL;
-    o->n = o->cap = 0;
+    for (size_t i = 0; i < o->nstale; i++)
+        free(o->stale[i]);
+    free(o->stale);
+    o->names = o->stale = NULL;
+    o->n = o->cap = o->nstale = o->capstale = 0;
+}
+
+/* Append a copy of name to a list (no duplicates); -1 out of memory. */
+static int add_name(char ***list, size_t *n, size_t *cap, const char *name)
+{
+    for (size_t i = 0; i < *n; i++)
+        if (!strcmp((*list)[i], name))
+            return 0;
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        char **nn = realloc(*list, c * sizeof *nn);
+        if (!nn)
+            return -1;
+        *list = nn;
+        *cap = c;
+    }
+    char *c = strdup(name);
+    if (!c)
+        return -1;
+    (*list)[(*n)++] = c;
+    return 0;
 }
 
 static int is_known(const char *name, const char *const *known)
@@ -86,12 +110,9 @@ int out_dir_prepare(out_dir *o, const char *dir, int force, const char *const *k
             continue;
         nent++;
         if (force && is_known(e->d_name, known)) {
-            char path[OUT_PATH_MAX];
-            if (out_path(o, e->d_name, path, sizeof path) || unlink(path)) {
-                say(o, "%s/%s: cannot remove the earlier run's file: %s", dir, e->d_name,
-                    strerror(errno));
+            /* an earlier run's output: rewritten in place, or removed by out_dir_finish */
+            if (add_name(&o->stale, &o->nstale, &o->capstale, e->d_name))
                 rc = 1;
-            }
             continue;
         }
         if (off < sizeof listed - 1) {
@@ -124,20 +145,24 @@ int out_path(const out_dir *o, const char *name, char *buf, size_t cap)
 
 void out_record(out_dir *o, const char *name)
 {
-    for (size_t i = 0; i < o->n; i++)
-        if (!strcmp(o->names[i], name))
-            return;
-    if (o->n == o->cap) {
-        size_t cap = o->cap ? 2 * o->cap : 16;
-        char **nn = realloc(o->names, cap * sizeof *nn);
-        if (!nn)
-            return;
-        o->names = nn;
-        o->cap = cap;
+    add_name(&o->names, &o->n, &o->cap, name);
+}
+
+int out_dir_finish(out_dir *o)
+{
+    int rc = 0;
+    for (size_t i = 0; i < o->nstale; i++) {
+        int written = 0;
+        for (size_t k = 0; k < o->n && !written; k++)
+            written = !strcmp(o->names[k], o->stale[i]);
+        char path[OUT_PATH_MAX];
+        if (!written && (out_path(o, o->stale[i], path, sizeof path) || unlink(path))) {
+            say(o, "%s/%s: cannot remove the earlier run's file: %s", o->dir, o->stale[i],
+                strerror(errno));
+            rc = -1;
+        }
     }
-    char *c = strdup(name);
-    if (c)
-        o->names[o->n++] = c;
+    return rc;
 }
 
 FILE *out_open(out_dir *o, const char *name)

@@ -3,7 +3,8 @@
  *
  * Contract: an out_dir is owned by the caller (out_dir_init / out_dir_free) and names one
  * directory. out_dir_prepare creates it, or refuses one that holds an earlier run's files
- * unless force (then the earlier outputs it knows are removed first), and refuses a path so long
+ * unless force (then the earlier outputs it knows are rewritten in place, and those this run
+ * does not write are removed by out_dir_finish), and refuses a path so long
  * that a file name inside it would not fit. Every file is opened through out_open (a
  * fully buffered stream; the name is recorded) and closed through out_close, which checks the
  * stream's error flag and fclose: a failed write is reported once, naming the file, and the
@@ -32,6 +33,8 @@ typedef struct {
     const char *tag; /* message prefix, e.g. "cilium sim" */
     char **names;    /* [n] files written, in the order opened */
     size_t n, cap;
+    char **stale; /* [nstale] an earlier run's outputs found by out_dir_prepare (force) */
+    size_t nstale, capstale;
     int failed; /* a write failed (reported) */
     int quiet;  /* no notes (only errors) */
     char err[OUT_PATH_MAX +
@@ -44,6 +47,9 @@ void out_dir_free(out_dir *o);
 
 /* Known output names (NULL-terminated): what force removes from an earlier run. */
 int out_dir_prepare(out_dir *o, const char *dir, int force, const char *const *known);
+
+/* Remove the earlier run's known outputs this run did not write: 0, or -1 (reported). */
+int out_dir_finish(out_dir *o);
 
 /* dir/name into buf; -1 when it does not fit. */
 int out_path(const out_dir *o, const char *name, char *buf, size_t cap);

@@ -225,24 +225,49 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
         for (size_t i = 0; i < nj; i++)
             kmax = fmax(kmax, fabs(rows[j][i]));
     }
+    /* cell edges: time samples equally spaced; joints at s_i / L, edges half-way between */
     double L = 0.0;
     for (size_t k = 0; k < N; k++)
         L += m->h[k];
+    double *xg = malloc(((size_t)p->count + 1 + nj + 1) * sizeof *xg), *yg = xg + p->count + 1;
+    if (!xg) {
+        free(rows);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    double dt = p->count > 1 ? (t1 - t0) / (p->count - 1) : 1.0;
+    for (int j = 0; j <= p->count; j++)
+        xg[j] = t0 + (j - 0.5) * dt;
+    /* joint i sits at p_i = (h_0 + ... + h_i) / L; its cell spans half-way to its neighbours
+     * (the end cells as wide as their neighbour gap) */
+    double sprev = 0.0, sp = 0.0;
+    for (size_t i = 0; i < nj; i++) {
+        sprev = sp;
+        sp += m->h[i] / L;
+        if (i > 0)
+            yg[i] = 0.5 * (sprev + sp);
+    }
+    double first = m->h[0] / L, gap0 = nj > 1 ? m->h[1] / L : first;
+    double gapn = nj > 1 ? sp - sprev : first;
+    yg[0] = first - 0.5 * gap0;
+    yg[nj] = sp + 0.5 * gapn;
     if (start(&pg, dir, "kymograph.png", err, errlen)) {
         free(rows);
+        free(xg);
         return -1;
     }
     plot_cmap_diverging();
     pladv(0);
     plvpor(0.1, 0.82, 0.1, 0.9);
-    double s0 = m->h[0] / L, s1 = 1.0 - m->h[N - 1] / L;
-    plwind(t0, t1, s0, s1 > s0 ? s1 : s0 + 1e-9);
+    plwind(xg[0], xg[p->count], yg[0], yg[nj]);
     pllab(tl, "s / L (joints, base to tip)", "curvature #gk(s, t), last period");
-    plimagefr((PLFLT_MATRIX)rows, p->count, (PLINT)nj, t0, t1, s0, s1 > s0 ? s1 : s0 + 1e-9, -kmax,
-              kmax, -kmax, kmax, NULL, NULL);
+    PLcGrid grid = { xg, yg, NULL, p->count + 1, (PLINT)nj + 1, 0 };
+    plimagefr((PLFLT_MATRIX)rows, p->count, (PLINT)nj, xg[0], xg[p->count], yg[0], yg[nj], -kmax,
+              kmax, -kmax, kmax, pltr1, &grid);
     plcol0(15);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     plot_colorbar(-kmax, kmax, kl);
     free(rows);
+    free(xg);
     return plot_page_close(&pg, err, errlen);
 }

@@ -1,0 +1,15 @@
+# tests/outputs: what cilium sim, sweep and bench write: every write checked (/dev/full),
+# --out refusals, one header name per CSV column, the kymograph's colours against its bar, the
+# sweep's metric checks and ill-posed flag, cilium mock's fault checks, SIGINT/SIGTERM stops.
+add_executable(kymo_known kymo_known.c)
+target_compile_options(kymo_known PRIVATE ${CILIUM_WARNINGS})
+target_compile_definitions(kymo_known PRIVATE _POSIX_C_SOURCE=200809L
+                           CILIUM_SOURCE_DIR="${CILIUM_SOURCE_DIR}")
+target_link_libraries(kymo_known PRIVATE cilium_host)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_kymograph_colours
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_kymograph.py
+                   $<TARGET_FILE:kymo_known> ${CMAKE_CURRENT_BINARY_DIR}/kymograph)
+  set_tests_properties(test_kymograph_colours PROPERTIES TIMEOUT 60 ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/sweep/lsan.supp")
+endif()
