@@ -332,19 +332,32 @@ static char *read_text(const char *path)
     return buf;
 }
 
-/* Write text to path through a temporary file and rename (a reader never sees half a file). */
-static int write_atomic(const char *path, const char *text)
+/* Write text to path through a temporary file and rename (a reader never sees half a file).
+ * Returns 0, or -1 with err naming the file and the cause. */
+static int write_atomic(const char *path, const char *text, char *err, size_t errlen)
 {
     char tmp[4200];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp) {
+        snprintf(err, errlen, "%.1000s.tmp: path too long", path);
         return -1;
+    }
     FILE *f = fopen(tmp, "w");
-    if (!f)
+    if (!f) {
+        snprintf(err, errlen, "%.1000s: %s", tmp, strerror(errno));
         return -1;
+    }
+    errno = 0;
     int ok = fputs(text, f) >= 0 && fflush(f) == 0 && !ferror(f);
-    if (fclose(f))
-        ok = 0;
-    if (!ok || rename(tmp, path)) {
+    int e = errno;
+    if (fclose(f) && ok)
+        ok = 0, e = errno;
+    if (!ok) {
+        snprintf(err, errlen, "%.1000s: write failed: %s", tmp, e ? strerror(e) : "I/O error");
+        remove(tmp);
+        return -1;
+    }
+    if (rename(tmp, path)) {
+        snprintf(err, errlen, "%.500s: cannot rename to %.500s: %s", tmp, path, strerror(errno));
         remove(tmp);
         return -1;
     }
@@ -446,13 +459,17 @@ static cJSON *run_point(cJSON *tree, long index, const char *pdir)
     char path[4200], name[64];
     mkdir(pdir, 0777);
     pjoin(path, sizeof path, pdir, "log.txt");
-    FILE *log = fopen(path, "w");
+    FILE *log = fopen(path, "w+");
     snprintf(name, sizeof name, "point %ld", index);
     double t0 = now_s();
     int rc = cmd_sim_run_tree(log ? log : stderr, name, tree, pdir);
     double wall = now_s() - t0;
+    char first[1200] = ""; /* the log's first line: what went wrong, for the terminal */
     if (log) {
         long sz = ftell(log);
+        rewind(log);
+        if (rc != 0 && fgets(first, sizeof first, log))
+            first[strcspn(first, "\n")] = 0;
         fclose(log);
         if (sz == 0)
             remove(path);
@@ -473,10 +490,14 @@ static cJSON *run_point(cJSON *tree, long index, const char *pdir)
     cJSON_Delete(sum);
     char *txt = cJSON_Print(rec);
     pjoin(path, sizeof path, pdir, "point.json");
-    if (!txt || write_atomic(path, txt)) {
-        cJSON_DeleteItemFromObject(rec, "status");
-        cJSON_AddStringToObject(rec, "status", "no-record");
+    char werr[1200];
+    if (!txt || write_atomic(path, txt, werr, sizeof werr)) {
+        cJSON_ReplaceItemInObject(rec, "status", cJSON_CreateString("no-record"));
+        cJSON_ReplaceItemInObject(rec, "rc", cJSON_CreateNumber(1));
+        snprintf(first, sizeof first, "%s", txt ? werr : "out of memory");
     }
+    if (first[0])
+        cJSON_AddStringToObject(rec, "error", first);
     cJSON_free(txt);
     return rec;
 }
@@ -683,10 +704,10 @@ static int write_csv(const sweep_opts *o, cJSON *const *recs, const unsigned cha
         fputc('\n', f);
     }
     fclose(f);
-    int rc = buf ? write_atomic(path, buf) : -1;
+    int rc = buf ? write_atomic(path, buf, err, errlen) : -1;
+    if (!buf)
+        snprintf(err, errlen, "%.1000s: out of memory", path);
     free(buf);
-    if (rc)
-        snprintf(err, errlen, "%.1000s: cannot write", path);
     return rc;
 }
 
@@ -997,13 +1018,11 @@ static int check_dir(const sweep_opts *o, const cJSON *spec, char *err, size_t e
         return 0;
     }
     char *txt = cJSON_Print(spec);
-    int rc = txt ? write_atomic(path, txt) : -1;
+    int rc = txt ? write_atomic(path, txt, err, errlen) : -1;
+    if (!txt)
+        snprintf(err, errlen, "%.1000s: out of memory", path);
     cJSON_free(txt);
-    if (rc) {
-        snprintf(err, errlen, "%.1000s: cannot write", path);
-        return 1;
-    }
-    return 0;
+    return rc ? 1 : 0;
 }
 
 /* ---- the command ---------------------------------------------------------------------------- */
@@ -1293,6 +1312,10 @@ int cmd_sweep_run(int argc, char **argv, const sweep_comm *comm)
             pg.done++;
             pg.ran++;
             pg.failed += r->valuedouble != 0;
+            const cJSON *e = cJSON_GetObjectItemCaseSensitive(rec, "error");
+            if (cJSON_IsString(e))
+                fprintf(stderr, "%scilium sweep: point %ld: %s\n", pg.tty ? "\n" : "", i,
+                        e->valuestring);
             progress_show(&pg, i, (int)r->valuedouble, w->valuedouble);
         }
     }

@@ -13,3 +13,10 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(test_kymograph_colours PROPERTIES TIMEOUT 60 ENVIRONMENT
                        "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/sweep/lsan.supp")
 endif()
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_outputs
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_outputs.py
+                   $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/work)
+  set_tests_properties(test_outputs PROPERTIES TIMEOUT 600 ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/sweep/lsan.supp")
+endif()
