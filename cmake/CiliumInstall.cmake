@@ -43,7 +43,7 @@ file(WRITE ${gen}/copyright
 "Upstream-Name: cilium\n"
 "Comment: built from the cilium source tree by its CPack configuration\n\n"
 "Files: *\n"
-"Copyright: the cilium authors\n"
+"Copyright: 2026 the cilium authors\n"
 "License: unstated\n"
 " The source tree states no licence; ask its authors before redistributing.\n")
 string(TIMESTAMP cl_date "%a, %d %b %Y %H:%M:%S +0000" UTC)
@@ -62,12 +62,12 @@ set(CPACK_PACKAGE_NAME cilium)
 set(CPACK_PACKAGE_VENDOR "the cilium authors")
 set(CPACK_PACKAGE_CONTACT "cilium maintainers <cilium@example.org>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "simulator and servo host for a basally actuated robotic cilium")
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-"simulator and servo host for a basally actuated robotic cilium
- cilium runs the N-link and beam models of an elastic filament driven at its
- base in a viscous fluid (summary.json, CSV series, plots), sweeps their
- parameters, drives a Dynamixel XL430 servo with a scene's profile while a
- simulator runs in lockstep, and replays the logs bit for bit.")
+# the extended description (CPack indents it under the summary, the synopsis)
+set(CPACK_PACKAGE_DESCRIPTION
+"cilium runs the N-link and beam models of an elastic filament driven at its
+base in a viscous fluid (summary.json, CSV series, plots), sweeps their
+parameters, drives a Dynamixel XL430 servo with a scene's profile while a
+simulator runs in lockstep, and replays the logs bit for bit.")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

@@ -14,6 +14,7 @@ packages=(
   python3
   libomp-dev libopenmpi-dev openmpi-bin
   dfu-util
+  lintian
 )
 
 missing=()
