@@ -593,6 +593,13 @@ int cmd_sim_run_opts(FILE *log, const char *name, cJSON *tree, const char *dir,
         rc = sim_links(&od, name, tree, &info, opt);
         break;
     case SCENE_MODEL_BEAM:
+        /* the beam run has no stop point: a signal ends the process as it would unhandled */
+        if (opt->stoppable) {
+            signal(SIGINT, SIG_DFL);
+            signal(SIGTERM, SIG_DFL);
+            if (stop_signal)
+                raise(stop_signal);
+        }
         rc = beam_report_run(tree, &od, NULL, log, err, sizeof err);
         if (rc != 0)
             fprintf(log, "cilium sim: %s: %s\n", name, err);

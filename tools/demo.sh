@@ -5,5 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 cmake --preset host
-cmake --build --preset host -j "$(nproc)"
+cmake --build --preset host -j "$(nproc)" --target cilium # the tool only, not the tests
 build/host/host/cilium drive --port mock scenes/rig.json --periods 2 --out out/drive

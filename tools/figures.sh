@@ -20,6 +20,23 @@ fi
 threads=()
 [ -n "${THREADS:-}" ] && threads=(--threads "$THREADS")
 
+# Run a cilium command into a fresh --out DIR (removed first: nothing of an earlier run is
+# kept); a failure stops the script, naming the command and its exit status.
+fresh() { # cilium arguments (with --out DIR)...
+  local prev="" a dir=""
+  for a in "$@"; do
+    [ "$prev" = "--out" ] && dir=$a
+    prev=$a
+  done
+  [ -n "$dir" ] && rm -rf "$dir"
+  local rc=0
+  "$CILIUM" "$@" -q || rc=$?
+  if [ "$rc" -ne 0 ]; then
+    echo "figures.sh: FAILED (exit $rc): cilium $*" >&2
+    exit 1
+  fi
+}
+
 # A table of some columns of a sweep.csv (python3, standard library).
 table() { # csv out-file columns...
   python3 - "$@" <<'EOF'
@@ -63,8 +80,8 @@ EOF
 
 fig2ad() {
   echo "== Fig. 2a-d: beam, E_L = E_R = 1e-4 and E_L = 1e-3, E_R = 1e-4 (A = 0.1, 20 periods)"
-  "$CILIUM" sim scenes/paper/beam-uniform.json --out "$work/fig2_uniform"
-  "$CILIUM" sim scenes/paper/beam-differential.json --out "$work/fig2_differential"
+  fresh sim scenes/paper/beam-uniform.json --out "$work/fig2_uniform"
+  fresh sim scenes/paper/beam-differential.json --out "$work/fig2_differential"
   cp "$work/fig2_uniform/beat.png" "$docs/fig2a.png"
   cp "$work/fig2_differential/beat.png" "$docs/fig2b.png"
   cp "$work/fig2_uniform/centred.png" "$docs/fig2c.png"
@@ -86,11 +103,11 @@ fig2e() {
   echo "== Fig. 2e: l/l_0 against E_L/E_R (beam, E_R = 1e-4, 20 periods from rest, grid 201, order 4)"
   rm -f "$docs/fig2e.txt"
   for law in secant tangent; do
-    "$CILIUM" sweep scenes/paper/beam-differential.json "${threads[@]}" \
+    fresh sweep scenes/paper/beam-differential.json "${threads[@]}" \
       --set filament.stiffness.law=tanh-$law --set 'outputs=["decay_length","decay_length_ratio"]' \
       --grid filament.stiffness.ratio=1,2,5,10,20 --out "$work/fig2e_$law" \
       --map decay_length_ratio --map decay_length_ratio_l2 \
-      --map decay_length_ratio_harmonic_estimate --title "l/l_0, tanh-$law, E_R = 1e-4" || true
+      --map decay_length_ratio_harmonic_estimate --title "l/l_0, tanh-$law, E_R = 1e-4"
     cp "$work/fig2e_$law/map-decay_length_ratio.png" "$docs/fig2e_$law.png"
     echo "tanh-$law:" | tee -a "$docs/fig2e.txt"
     table "$work/fig2e_$law/sweep.csv" "$docs/fig2e.txt" filament.stiffness.ratio status \
@@ -103,11 +120,11 @@ fig3ab() {
   rm -f "$docs/fig3ab.txt"
   local er=filament.stiffness.E_R=1e-4,2.5e-4,6.3e-4,1e-3,1.6e-3,4e-3
   for law in secant tangent; do
-    "$CILIUM" sweep scenes/paper/fig3_ER1.6e-3_ratio10_$law.json "${threads[@]}" \
+    fresh sweep scenes/paper/fig3_ER1.6e-3_ratio10_$law.json "${threads[@]}" \
       --set run.periods=20 --set 'outputs=["K"]' --grid "$er" \
       --grid filament.stiffness.ratio=1,3,10,30,100,1000 --out "$work/fig3_$law" \
       --metric K --metric K_max --metric s_max --metric pin_force_ratio --metric pin_force_mean \
-      --metric run.periods_run --map K --map K_max --map s_max --map pin_force_ratio --title "tanh-$law" || true
+      --metric run.periods_run --map K --map K_max --map s_max --map pin_force_ratio --title "tanh-$law"
     for m in K pin_force_ratio; do cp "$work/fig3_$law/map-$m.png" "$docs/fig3_${law}_$m.png"; done
     echo "tanh-$law:" | tee -a "$docs/fig3ab.txt"
     table "$work/fig3_$law/sweep.csv" "$docs/fig3ab.txt" filament.stiffness.E_R \
@@ -115,21 +132,21 @@ fig3ab() {
   done
   # above E_L/E_R = 11.016 the secant law is ill-posed: the same case on 20, 40, 80 links
   for law in secant tangent; do
-    "$CILIUM" sweep scenes/paper/fig3_ER1e-4_ratio1000_$law.json "${threads[@]}" \
+    fresh sweep scenes/paper/fig3_ER1e-4_ratio1000_$law.json "${threads[@]}" \
       --set run.periods=20 --set 'outputs=["K"]' --grid filament.links=20,40,80 \
       --out "$work/fig3_links_$law" --metric K --metric K_max --metric s_max \
       --metric pin_force_ratio --metric run.periods_run --map K --map K_max \
-      --title "E_R = 1e-4, E_L/E_R = 1000, tanh-$law: against N" || true
+      --title "E_R = 1e-4, E_L/E_R = 1000, tanh-$law: against N"
     echo "tanh-$law, E_R = 1e-4, E_L/E_R = 1000, against N:" | tee -a "$docs/fig3ab.txt"
     table "$work/fig3_links_$law/sweep.csv" "$docs/fig3ab.txt" filament.links status K K_max \
       s_max pin_force_ratio run.periods_run
   done
   # the locking limit taken exactly: hinge law, positive curvature forbidden, E = E_R
-  "$CILIUM" sweep scenes/paper/fig4d_hinge.json "${threads[@]}" --set run.periods=20 \
+  fresh sweep scenes/paper/fig4d_hinge.json "${threads[@]}" --set run.periods=20 \
     --set 'outputs=["K"]' --grid filament.stiffness.E=1e-4,2.5e-4,6.3e-4,1e-3,1.6e-3,4e-3 \
     --out "$work/fig3_hinge" --metric K --metric K_max --metric s_max --metric pin_force_ratio \
     --metric run.periods_run --map K --map K_max --map pin_force_ratio \
-    --title "locking hinge (E_L = infinity)" || true
+    --title "locking hinge (E_L = infinity)"
   cp "$work/fig3_hinge/map-K.png" "$docs/fig3_hinge_K.png"
   echo "locking hinge:" | tee -a "$docs/fig3ab.txt"
   table "$work/fig3_hinge/sweep.csv" "$docs/fig3ab.txt" filament.stiffness.E status K K_max \
@@ -142,14 +159,14 @@ fig3cd() {
   local args=() er r
   for er in 1.6e-3 1e-4; do
     for r in 1 10 1000; do
-      "$CILIUM" sim scenes/paper/fig3_ER${er}_ratio${r}_secant.json --set run.periods=20 \
-        --out "$work/fig3cd_${er}_$r" || true
+      fresh sim scenes/paper/fig3_ER${er}_ratio${r}_secant.json --set run.periods=20 \
+        --out "$work/fig3cd_${er}_$r"
       cp "$work/fig3cd_${er}_$r/waveform.png" "$docs/fig3cd_ER${er}_ratio${r}_waveform.png"
       cp "$work/fig3cd_${er}_$r/kymograph.png" "$docs/fig3cd_ER${er}_ratio${r}_kymograph.png"
       args+=("E_R=$er E_L/E_R=$r secant=$work/fig3cd_${er}_$r")
     done
-    "$CILIUM" sim scenes/paper/fig4d_hinge.json --set filament.stiffness.E=$er --set run.periods=20 \
-      --set 'outputs=["tip","curvature","K","pin_force","plots"]' --out "$work/fig3cd_${er}_hinge" || true
+    fresh sim scenes/paper/fig4d_hinge.json --set filament.stiffness.E=$er --set run.periods=20 \
+      --set 'outputs=["tip","curvature","K","pin_force","plots"]' --out "$work/fig3cd_${er}_hinge"
     cp "$work/fig3cd_${er}_hinge/waveform.png" "$docs/fig3cd_ER${er}_hinge_waveform.png"
     cp "$work/fig3cd_${er}_hinge/kymograph.png" "$docs/fig3cd_ER${er}_hinge_kymograph.png"
     args+=("E_R=$er locking hinge=$work/fig3cd_${er}_hinge")
@@ -160,9 +177,9 @@ fig3cd() {
 fig4d() {
   echo "== Fig. 4d: the rig's simulated beat (E_R = 2e-3, E_L >> E_R; and the rig scene)"
   rm -f "$docs/fig4d.txt"
-  "$CILIUM" sim scenes/paper/fig4d_secant.json --out "$work/fig4d_secant" || true
-  "$CILIUM" sim scenes/paper/fig4d_hinge.json --out "$work/fig4d_hinge" || true
-  "$CILIUM" sim scenes/rig.json --out "$work/rig" || true
+  fresh sim scenes/paper/fig4d_secant.json --out "$work/fig4d_secant"
+  fresh sim scenes/paper/fig4d_hinge.json --out "$work/fig4d_hinge"
+  fresh sim scenes/rig.json --out "$work/rig"
   cp "$work/fig4d_secant/waveform.png" "$docs/fig4d_secant_waveform.png"
   cp "$work/fig4d_hinge/waveform.png" "$docs/fig4d_hinge_waveform.png"
   cp "$work/rig/waveform.png" "$docs/fig4d_rig_waveform.png"
