@@ -160,12 +160,13 @@ check(rc == 2 and "--max-output" in err and time.time() - t0 < 10,
       "run.periods = 1e9: refused by the output budget, exit %d" % rc)
 
 # ---- SIGINT / SIGTERM: whole rows and a summary ---------------------------------------------
-for sig in (signal.SIGINT, signal.SIGTERM):
+for sig, wait in ((signal.SIGINT, 1.5), (signal.SIGTERM, 4.5)):
     d = fresh("signal_%d" % sig)
+    quiet = ["-q"] if sig == signal.SIGINT else []  # SIGTERM's run shows its progress
     p = subprocess.Popen([CILIUM, "sim", RIG, "--set", "run.periods=100000", "--set",
                           'outputs=["tip","shape","pin_force","energy"]', "--max-output", "0",
-                          "--out", d, "-q"], stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)
+                          "--out", d] + quiet, stderr=subprocess.PIPE, text=True)
+    time.sleep(wait)
     p.send_signal(sig)
     try:
         _, err = p.communicate(timeout=30)
@@ -186,6 +187,12 @@ for sig in (signal.SIGINT, signal.SIGTERM):
     check(p.returncode == 128 + sig and run_info.get("stopped_by") == "signal" and whole,
           "%s: exit %d, stopped_by %s, every CSV row whole: %s"
           % (signal.Signals(sig).name, p.returncode, run_info.get("stopped_by"), whole))
+    if quiet:
+        check(err == "", "--quiet: nothing on stderr (%r)" % err[:200])
+    else:
+        check("ETA" in err and "files in " + d in err,
+              "a run past 3 s shows progress with an ETA and where the files went: %r"
+              % err[-300:])
 
 print("%d failure(s)" % fails)
 sys.exit(1 if fails else 0)
