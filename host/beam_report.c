@@ -174,7 +174,8 @@ static int write_csv(out_dir *od, const char *name, const beam_result *r, int wh
 
 /* One PNG: curves of the last period (centred: deviation from the mean) coloured by their
  * time (the colour bar), the envelope dashed on the centred one. */
-static int plot(out_dir *od, const char *name, const beam_result *r, int centred, const char *title)
+static int plot(out_dir *od, const char *name, const beam_result *r, double period, int centred,
+                const char *title)
 {
     size_t nx = r->nx, ncurves = 16, S = r->nsnap;
     double *y = malloc(nx * sizeof *y);
@@ -224,7 +225,8 @@ static int plot(out_dir *od, const char *name, const beam_result *r, int centred
         plline((PLINT)nx, r->x, y);
         pllsty(1);
     }
-    plot_colorbar(t0, t1, "t (dimensionless: t / T)");
+    /* the bar: each curve's time into the last period, in periods */
+    plot_colorbar(0.0, (t1 - t0) / period, "(t - t#d0#u) / T");
     free(y);
     if (plot_page_close(&pg, od->err, sizeof od->err)) {
         od->failed = 1;
@@ -249,7 +251,8 @@ static int write_all(out_dir *od, const beam_params *p, const beam_result *r, co
         else
             snprintf(title, sizeof title, "beam, E#dL#u = %.3g, E#dR#u = %.3g, A = %.3g",
                      p->law.E_L, p->law.E_R, p->amplitude);
-        if (plot(od, "beat.png", r, 0, title) || plot(od, "centred.png", r, 1, title))
+        if (plot(od, "beat.png", r, p->period, 0, title) ||
+            plot(od, "centred.png", r, p->period, 1, title))
             return -1;
     }
     cJSON *sum = beam_report_summary(p, r, scene);
