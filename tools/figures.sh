@@ -210,7 +210,7 @@ case "${1:-}" in
   all) fig2ad; fig2e; fig3ab; fig3cd; fig4d ;;
   *) echo "usage: tools/figures.sh fig2ad|fig2e|fig3ab|fig3cd|fig4d|all" >&2; exit 2 ;;
 esac
-# 216-colour palette PNGs: a quarter of the size, same look
-# (not the kymographs: their smooth colour scale would band)
-python3 tools/png_shrink.py $(ls "$docs"/*.png | grep -v kymograph)
+# 216-colour palette PNGs: a quarter of the size, same look (not the plots coloured along a
+# smooth scale, whose curves and colour bar would band: kymographs, waveforms, Fig. 2a-d)
+python3 tools/png_shrink.py $(ls "$docs"/*.png | grep -v -e kymograph -e waveform -e 'fig2[a-d]\.png')
 du -sh "$docs"

@@ -26,27 +26,25 @@ def dist(a, b):
     return max(abs(x - y) for x, y in zip(a, b))
 
 
-# The plot's viewport (plot.c: plvpor(0.1, 0.82, 0.1, 0.9)): the image between its frame lines.
-x_mid = int(0.46 * w)
-col = [px[y][x_mid] for y in range(h)]
-frame = [y for y in range(h) if dark(col[y])]
-top, bottom = frame[0], frame[-1]
-assert bottom - top > h // 2, "no plot frame found at x = %d" % x_mid
-# The colour bar: the right-most frame to the right of the viewport, found on the middle row.
+# The plot's viewport (plot.c: plvpor(0.1, 0.78, 0.1, 0.9)): the image between its frame lines.
+x_mid = int(0.44 * w)
+top = next(y for y in range(h // 2, 0, -1) if dark(px[y][x_mid]))
+bottom = next(y for y in range(h // 2, h) if dark(px[y][x_mid]))
+assert bottom - top > h // 2, "no plot frame found at x = %d (%d..%d)" % (x_mid, top, bottom)
+# The colour bar: the first frame line to the right of the viewport, on the middle row.
 row = px[(top + bottom) // 2]
-xs = [x for x in range(int(0.83 * w), w) if dark(row[x])]
+right = next(x for x in range(x_mid, w) if dark(row[x]))  # the viewport's right frame
+xs = [x for x in range(right + 5, w) if dark(row[x])]
 assert len(xs) >= 2, "no colour bar frame found"
-bl, br = xs[0], next(x for x in xs[1:] if x > xs[0] + 3)
+bl = xs[0]
+br = next(x for x in xs[1:] if x > bl + 3)
 bx = (bl + br) // 2
-# its frame lines above and below the middle row (tick marks inside the bar are lighter)
-def line(c):
-    return max(c) < 160 and max(c) - min(c) < 16
-
-
-ymid = (top + bottom) // 2
-btop = next(y for y in range(ymid, 0, -1) if line(px[y][bx]))
-bbot = next(y for y in range(ymid, h) if line(px[y][bx]))
-assert bbot - btop > 100, "colour bar frame too short (%d..%d)" % (btop, bbot)
+# its ends: red (the +max end) at the top, blue (-max) at the bottom, inside the frame lines
+reds = [y for y in range(h) if px[y][bx][0] - px[y][bx][2] > 40]
+blues = [y for y in range(h) if px[y][bx][2] - px[y][bx][0] > 40]
+btop, bbot = min(reds) - 1, max(blues) + 1
+print("plot frame y %d..%d; colour bar x %d..%d, y %d..%d" % (top, bottom, bl, br, btop, bbot))
+assert bbot - btop > 100, "colour bar too short (%d..%d)" % (btop, bbot)
 
 
 def bar_colour(kappa, kmax=100.0):
