@@ -15,7 +15,7 @@ endif()
 install(DIRECTORY ${CILIUM_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cilium/scenes
         FILES_MATCHING PATTERN "*.json")
 install(DIRECTORY ${CILIUM_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cilium/docs)
-install(FILES ${CILIUM_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/cilium/docs)
+install(FILES ${CILIUM_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/cilium)
 
 # Man pages and bash completion from the built tool's help (cmake/manpages.cmake).
 find_program(GZIP gzip REQUIRED)

@@ -3,6 +3,7 @@
 
 #include "out.h"
 #include "plot.h"
+#include "scene.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -293,10 +294,9 @@ int beam_report_run(const cJSON *scene, out_dir *od, int *nwarnings, FILE *warn,
                     size_t errlen)
 {
     beam_params p;
-    beam_params_default(&p);
     if (nwarnings)
         *nwarnings = 0;
-    if (beam_params_from_json(scene, &p, err, errlen))
+    if (scene_build_beam(scene, &p, err, errlen))
         return 2;
     beam_result r;
     int rc = beam_run(&p, NULL, &r, err, errlen) ? 1 : 0;

@@ -8,6 +8,7 @@
 #include "out.h"
 #include "plot.h"
 #include "scene.h"
+#include "scene_schema.h"
 #include "sim.h"
 
 #include <cjson/cJSON.h>
@@ -32,6 +33,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: cilium sim SCENE [--set key.path=value]... [--out DIR] [--force]\n"
                "                  [--max-output SIZE] [--quiet | --verbose]\n"
+               "       cilium sim --keys   (every scene key: type, unit, default, range)\n"
                "  run a scene; writes DIR/summary.json (default DIR: out) and the CSV series\n"
                "  the scene's outputs ask for (tip, shape, curvature, pin_force, energy,\n"
                "  plots). Metrics: tip_amplitude, K, K_max, s_max, pin_force_mean,\n"
@@ -183,25 +185,6 @@ static void obs_end_period(void *ctx, sim_data *d, int period)
     o->periods_done = period + 1;
 }
 
-/* The analysis alone, stoppable (the symmetric reference of K). */
-typedef struct {
-    sim_analysis *an;
-    stop_point *stop;
-} ref_obs;
-
-static void ref_sample(void *ctx, sim_data *d, int period, int sample, double t)
-{
-    ref_obs *r = ctx;
-    check_stop(r->stop);
-    sim_analysis_sample(r->an, d, period, sample, t);
-}
-
-static void ref_end_period(void *ctx, sim_data *d, int period)
-{
-    ref_obs *r = ctx;
-    sim_analysis_end_period(r->an, d, period);
-}
-
 static FILE *open_csv(out_dir *od, const char *name, const char *header)
 {
     FILE *f = out_open(od, name);
@@ -223,25 +206,6 @@ static FILE *open_csv_columns(out_dir *od, const char *name, const char *first,
             fprintf(f, ",%s%zu", names[k], i);
     fputc('\n', f);
     return f;
-}
-
-/* A run of the analysis alone (the symmetric reference of K). */
-static int run_reference(const sim_model *m, sim_analysis *an, sim_run_info *info, stop_point *stop,
-                         sim_data **dp, char *err, size_t errlen)
-{
-    sim_data *d = *dp = sim_data_new(m); /* the caller frees it after a stop */
-    if (!d || sim_analysis_init(an, m)) {
-        snprintf(err, errlen, "out of memory");
-        return -1;
-    }
-    ref_obs r = { an, stop };
-    sim_observer o = { ref_sample, ref_end_period, &r };
-    sim_status st = sim_run(d, &o, info);
-    if (st != SIM_OK)
-        snprintf(err, errlen, "%s", sim_data_error(d));
-    sim_data_free(d);
-    *dp = NULL;
-    return st == SIM_OK ? 0 : -1;
 }
 
 static void add_stats(cJSON *js, sim_data *d, const sim_run_info *info)
@@ -310,12 +274,10 @@ static void print_outputs(FILE *log, const out_dir *od)
 typedef struct {
     run_obs o;
     stop_point sp;
-    sim_data *d, *refd; /* the run's, the symmetric reference's */
+    sim_data *d; /* the run's */
     sim_run_info ri;
     sim_status st;
     int stopped;
-    sim_model ms;    /* the symmetric reference */
-    sim_analysis as; /* its analysis */
 } sim_job;
 
 /* The N-link model: run, metrics, outputs into od. Returns the exit status. */
@@ -465,65 +427,55 @@ static int sim_links(out_dir *od, const char *scene_path, cJSON *tree, const sce
             cJSON_AddNumberToObject(met, "pin_force_mean", po->an.pin_force_mean);
         if (outs & SCENE_OUT_PIN_FORCE)
             cJSON_AddItemToObject(met, "pump_force", cJSON_CreateDoubleArray(po->an.pump_force, 2));
+        /* the oscillatory Reynolds number rho L^2 / (mu T), when the scene gives the density
+         * (the Stokes model itself does not use it) */
+        const cJSON *rho = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "density");
+        const cJSON *mu = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(tree, "fluid"), "viscosity");
+        if (cJSON_IsNumber(rho) && cJSON_IsNumber(mu)) {
+            double L = 0.0;
+            for (size_t k = 0; k < N; k++)
+                L += m.h[k];
+            cJSON_AddNumberToObject(met, "reynolds_oscillatory",
+                                    rho->valuedouble * L * L / (mu->valuedouble * m.drive.period));
+        }
         if ((outs & SCENE_OUT_K) && !j->stopped) {
-            /* the symmetric reference: E_L = E_R at the same E_R, same everything else */
-            /* tanh laws: E_L = E_R; a limited joint with E > 0 (the exact locking limit):
-             * the same E without the stops */
-            int tanh = m.fil.law.kind != FIL_LAW_UNIFORM;
-            int limited = m.fil.limits != FIL_LIMITS_NONE && m.fil.law.E > 0.0;
-            if (!tanh && !limited) {
-                cJSON_AddItemToArray(warn, cJSON_CreateString("K: needs a tanh law (E_L, E_R) "
-                                                              "or limits with E > 0; not "
-                                                              "computed"));
-            } else {
-                j->ms = m;
-                j->ms.fil.law.kind = FIL_LAW_UNIFORM;
-                j->ms.fil.law.E = tanh ? m.fil.law.E_R : m.fil.law.E;
-                j->ms.fil.limits = FIL_LIMITS_NONE;
-                fil_model_prepare(&j->ms.fil);
-                sim_run_info rs;
-                char err[320];
-                int ref = -1;
-                if (j->sp.enabled && setjmp(j->sp.jump)) {
-                    j->stopped = 1; /* a signal during the reference: no K */
-                    ref = 1;
+            /* the symmetric reference: the analysis stage in sim/ (sim_reference.c); it runs
+             * without a stop point: a signal during it takes effect when it ends */
+            sim_reference ref;
+            switch (sim_reference_run(&m, &po->an, &ref)) {
+            case SIM_REF_FAILED:
+                fprintf(log, "cilium sim: %s\n", ref.error);
+                rc = 1;
+                break;
+            case SIM_REF_NONE:
+                cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
+                break;
+            case SIM_REF_NO_K:
+            case SIM_REF_OK:
+                if (ref.status == SIM_REF_OK) {
+                    cJSON_AddNumberToObject(met, "K", ref.K);
+                    cJSON_AddNumberToObject(met, "K_max", ref.K_max);
+                    cJSON_AddNumberToObject(met, "s_max", ref.s_max);
                 } else {
-                    ref = run_reference(&j->ms, &j->as, &rs, &j->sp, &j->refd, err, sizeof err);
+                    cJSON_AddItemToArray(warn, cJSON_CreateString(ref.error));
                 }
-                if (ref == 1) {
-                    cJSON_ReplaceItemInObject(run, "status", cJSON_CreateString("stopped"));
-                    cJSON_ReplaceItemInObject(run, "stopped_by", cJSON_CreateString("signal"));
-                    cJSON_AddStringToObject(run, "signal",
-                                            stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
-                    cJSON_AddItemToArray(warn, cJSON_CreateString("K: stopped by a signal "
-                                                                  "during the symmetric "
-                                                                  "reference run; not "
-                                                                  "computed"));
-                } else if (ref) {
-                    fprintf(log, "cilium sim: symmetric reference run failed: %s\n", err);
-                    rc = 1;
-                } else {
-                    double K, Kmax, smax;
-                    if (sim_analysis_K(&m, po->an.kmax, j->as.kmax, &K, &Kmax, &smax) == 0) {
-                        cJSON_AddNumberToObject(met, "K", K);
-                        cJSON_AddNumberToObject(met, "K_max", Kmax);
-                        cJSON_AddNumberToObject(met, "s_max", smax);
-                    } else {
-                        cJSON_AddItemToArray(
-                            warn, cJSON_CreateString("K: no joint, or a joint that never "
-                                                     "bends in the symmetric run"));
-                    }
-                    cJSON_AddNumberToObject(met, "pin_force_mean_sym", j->as.pin_force_mean);
-                    cJSON_AddNumberToObject(met, "pin_force_ratio",
-                                            po->an.pin_force_mean / j->as.pin_force_mean);
-                    cJSON *refj = cJSON_AddObjectToObject(stats, "reference");
-                    cJSON_AddNumberToObject(refj, "wall_s", rs.wall_s);
-                    cJSON_AddNumberToObject(refj, "periods_run", rs.periods_run);
-                }
-                sim_analysis_free(&j->as);
-                sim_data_free(j->refd); /* left by a stopped reference run */
+                cJSON_AddNumberToObject(met, "pin_force_mean_sym", ref.pin_force_mean_sym);
+                cJSON_AddNumberToObject(met, "pin_force_ratio", ref.pin_force_ratio);
+                cJSON *rs = cJSON_AddObjectToObject(stats, "reference");
+                cJSON_AddNumberToObject(rs, "wall_s", ref.info.wall_s);
+                cJSON_AddNumberToObject(rs, "periods_run", ref.info.periods_run);
+                break;
             }
         }
+    }
+    if (j->sp.enabled && stop_signal && !j->stopped) {
+        /* a signal after the last output time (during the reference or the metrics) */
+        j->stopped = 1;
+        cJSON_ReplaceItemInObject(run, "status", cJSON_CreateString("stopped"));
+        cJSON_ReplaceItemInObject(run, "stopped_by", cJSON_CreateString("signal"));
+        cJSON_AddStringToObject(run, "signal", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
     }
     if (j->st != SIM_OK)
         fprintf(log, "cilium sim: %s: run failed: %s (partial outputs in %s)\n", scene_path,
@@ -647,19 +599,22 @@ static double parse_size(const char *s)
 
 int cmd_sim(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        { "set", required_argument, NULL, 's' }, { "out", required_argument, NULL, 'o' },
-        { "force", no_argument, NULL, 'f' },     { "max-output", required_argument, NULL, 'b' },
-        { "quiet", no_argument, NULL, 'q' },     { "verbose", no_argument, NULL, 'v' },
-        { "help", no_argument, NULL, 'h' },      { NULL, 0, NULL, 0 }
-    };
+    static const struct option opts[] = { { "set", required_argument, NULL, 's' },
+                                          { "out", required_argument, NULL, 'o' },
+                                          { "force", no_argument, NULL, 'f' },
+                                          { "max-output", required_argument, NULL, 'b' },
+                                          { "quiet", no_argument, NULL, 'q' },
+                                          { "verbose", no_argument, NULL, 'v' },
+                                          { "keys", no_argument, NULL, 'k' },
+                                          { "help", no_argument, NULL, 'h' },
+                                          { NULL, 0, NULL, 0 } };
     const char *sets[MAX_SETS];
     size_t nsets = 0;
     const char *dir = "out";
     cmd_sim_opts opt = { 0, 0, DEFAULT_MAX_OUTPUT, 1 };
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "s:o:fqvh", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:o:fqvhk", opts, NULL)) != -1) {
         switch (c) {
         case 's':
             if (nsets == MAX_SETS) {
@@ -690,6 +645,10 @@ int cmd_sim(int argc, char **argv)
         case 'v':
             opt.verbosity = 1;
             break;
+        case 'k':
+            /* the scene schema as docs/scenes.md's key table */
+            scene_schema_print(stdout);
+            return fflush(stdout) || ferror(stdout) ? 1 : 0;
         case 'h':
             usage(stdout);
             return 0;

@@ -1,5 +1,5 @@
 /* cmd_sim.h: `cilium sim SCENE [--set key.path=value]... [--out DIR]`: run a scene, write
- * DIR/summary.json and the CSV series (and plots) the scene asks for (see README "## Simulator").
+ * DIR/summary.json and the CSV series (and plots) the scene asks for (docs/outputs.md).
  * Exit status 0 success, 1 the run failed (partial outputs kept), 2 bad usage or input. */
 #ifndef CILIUM_CMD_SIM_H
 #define CILIUM_CMD_SIM_H

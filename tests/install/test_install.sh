@@ -27,7 +27,7 @@ prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" >"$work/install.log"
 check "bin/cilium installed" test -x "$prefix/bin/cilium"
 check "scenes installed" test -f "$prefix/share/cilium/scenes/rig.json"
-check "docs installed" test -f "$prefix/share/cilium/docs/README.md"
+check "docs installed" test -f "$prefix/share/cilium/docs/outputs.md" -a -f "$prefix/share/cilium/README.md"
 check "bash completion installed" test -f "$prefix/share/bash-completion/completions/cilium"
 for sub in "" -sim -sweep -bench -drive -mock -replay -ports; do
   page=$prefix/share/man/man1/cilium$sub.1.gz

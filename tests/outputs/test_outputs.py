@@ -155,9 +155,9 @@ rc, err = run("sim", "rig", "--set", "run.periods=1", "--out", d, "-q", cwd="/")
 check(rc == 0 and os.path.exists(os.path.join(d, "summary.json")),
       "cilium sim rig (by name, cwd /): exit %d %s" % (rc, err.strip()))
 t0 = time.time()
-rc, err = run("sim", RIG, "--set", "run.periods=1e9", "--out", fresh("budget"))
+rc, err = run("sim", RIG, "--set", "run.periods=1e6", "--out", fresh("budget"))
 check(rc == 2 and "--max-output" in err and time.time() - t0 < 10,
-      "run.periods = 1e9: refused by the output budget, exit %d" % rc)
+      "run.periods = 1e6 (about 80 GB of CSV): refused by the output budget, exit %d" % rc)
 
 # ---- SIGINT / SIGTERM: whole rows and a summary ---------------------------------------------
 for sig, wait in ((signal.SIGINT, 1.5), (signal.SIGTERM, 4.5)):
