@@ -133,6 +133,19 @@ for opt in ("--metric", "--map"):
     rc, err = run("sweep", RIG, "--grid", "actuation.amplitude=0.5,1", opt, "bogus",
                   "--out", fresh("bogus" + opt))
     check(rc == 2 and "bogus" in err, "sweep %s bogus: exit %d" % (opt, rc))
+# every metric a summary holds is a name --metric accepts (the sweep's list kept in step)
+names = set()
+for folder in (os.path.join(WORK, "csv"), os.path.join(WORK, "csv_beam")):
+    met = json.load(open(os.path.join(folder, "summary.json")))["metrics"]
+    names |= {k for k, v in met.items() if isinstance(v, (int, float, list))}
+bad = []
+for name in sorted(names):
+    rc, err = run("sweep", RIG, "--grid", "actuation.amplitude=0.5,1", "--metric", name,
+                  "--max-points", "0", "--out", fresh("metric_name"), "-q")
+    if rc != 0:
+        bad.append("%s (exit %d)" % (name, rc))
+check(len(names) >= 8 and not bad, "sweep --metric accepts the %d metrics the summaries hold%s"
+      % (len(names), ": refused " + ", ".join(bad) if bad else ""))
 d = fresh("ill")
 rc, err = run("sweep", SECANT, "--set", "run.periods=1", "--set", "run.samples_per_period=20",
               "--set", "filament.links=6", "--set", 'outputs=["tip"]',
