@@ -204,7 +204,7 @@ static int plot(out_dir *od, const char *name, const beam_result *r, double peri
     plscmap1n(256);
     plscmap1l(1, 3, pos, cr, cg, cb, NULL);
     pladv(0);
-    plvpor(0.1, 0.78, 0.12, 0.9);
+    plvpor(0.1, 0.74, 0.12, 0.9);
     plwind(0.0, 1.0, lo - pad, hi + pad);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     pllab("x (dimensionless: x / L)",

@@ -197,7 +197,7 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
     plscmap1n(256);
     plscmap1l(1, 5, pos, r, g, b, NULL);
     pladv(0);
-    plvpas(0.1, 0.78, 0.1, 0.9, 1.0); /* square: equal scales on the equal ranges */
+    plvpas(0.1, 0.74, 0.1, 0.9, 1.0); /* square: equal scales on the equal ranges */
     plwind(lo - pad, hi + pad, lo - pad, hi + pad);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     pllab(xl, yl, "waveform over the last period, coloured by time");
@@ -258,7 +258,7 @@ int plot_series_write(const plot_series *p, const sim_model *m, const char *dir,
     }
     plot_cmap_diverging();
     pladv(0);
-    plvpor(0.1, 0.78, 0.1, 0.9);
+    plvpor(0.1, 0.74, 0.1, 0.9);
     plwind(xg[0], xg[p->count], yg[0], yg[nj]);
     pllab(tl, "s / L (joints, base to tip)", "curvature #gk(s, t), last period");
     PLcGrid grid = { xg, yg, NULL, p->count + 1, (PLINT)nj + 1, 0 };

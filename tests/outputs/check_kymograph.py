@@ -26,7 +26,7 @@ def dist(a, b):
     return max(abs(x - y) for x, y in zip(a, b))
 
 
-# The plot's viewport (plot.c: plvpor(0.1, 0.78, 0.1, 0.9)): the image between its frame lines.
+# The plot's viewport (plot.c: plvpor(0.1, 0.74, 0.1, 0.9)): the image between its frame lines.
 x_mid = int(0.44 * w)
 top = next(y for y in range(h // 2, 0, -1) if dark(px[y][x_mid]))
 bottom = next(y for y in range(h // 2, h) if dark(px[y][x_mid]))
