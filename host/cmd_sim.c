@@ -358,6 +358,7 @@ static int sim_links(out_dir *od, const char *scene_path, cJSON *tree, const sce
         free(j);
         return 1;
     }
+    po->an.no_force = !(outs & (SCENE_OUT_PIN_FORCE | SCENE_OUT_K)); /* the tip alone: no solve */
     po->y = po->x + N + 1;
     po->dalpha = po->y + N + 1;
     po->mom = po->dalpha + N;

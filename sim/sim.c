@@ -2,8 +2,11 @@
  * for the reduced state (free joints only), joint-stop events and mode resolution. */
 #include "sim.h"
 
+#include "cv_call.h"
+
 #include "profile.h"
 #include "scene_schema.h"
+#include "sim_kernels.h"
 
 #include <cvode/cvode.h>
 #include <math.h>
@@ -41,6 +44,7 @@ struct sim_data {
     int ls_ready;    /* the elastic solver is set up for time ls_t */
     double ls_t;
     double *dalpha, *lambda, *moment; /* [nj] */
+    double *jac, *jwork;              /* analytic Jacobian [nj x nj] and its workspace, or NULL */
     /* roots */
     int n_roots;
     int *rootsfound, *rootdir; /* [2 nj] */
@@ -50,10 +54,18 @@ struct sim_data {
     SUNContext ctx;
     void *cv;
     N_Vector y;
+    N_Vector ydky; /* dense output at a sample time (sim_step2_samples) */
     SUNMatrix A;
     SUNLinearSolver LS;
     sunindextype cv_n;
     sim_stats acc;
+    unsigned long gen; /* bumped whenever the state in view (t, alpha, modes) changes */
+    unsigned long now_gen;
+    int now_valid; /* sim_solve_now's cache (now_out, now_buf) is for generation now_gen */
+    fil_out now_out;
+    double *now_buf;  /* [3 nj] rates, moments, constraint moments of the cache */
+    int root_pending; /* sim_step2_samples: an event at root_t not handled yet (state in y) */
+    double root_t;
     double zeno_t;
     long zeno_count;
     char err[320];
@@ -91,16 +103,39 @@ int sim_model_init(sim_model *m, size_t n_links)
 void sim_model_free(sim_model *m)
 {
     free(m->h);
-    m->h = m->c_n = m->c_t = NULL;
+    free(m->drive_samples);
+    m->h = m->c_n = m->c_t = m->drive_samples = NULL;
+    m->drive.sampled.t = m->drive.sampled.angle = NULL;
+}
+
+int sim_model_set_samples(sim_model *m, const double *t, const double *angle, size_t n)
+{
+    double *s = malloc(2 * (n ? n : 1) * sizeof(double));
+    if (!s)
+        return -1;
+    memcpy(s, t, n * sizeof(double));
+    memcpy(s + n, angle, n * sizeof(double));
+    free(m->drive_samples);
+    m->drive_samples = s;
+    m->drive.kind = PROFILE_SAMPLED;
+    m->drive.sampled.t = s;
+    m->drive.sampled.angle = s + n;
+    m->drive.sampled.rate = NULL;
+    m->drive.sampled.n = n;
+    m->drive.period = n >= 2 ? t[n - 1] - t[0] : 0.0;
+    return 0;
 }
 
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta)
 {
-    /* the team's basal profile (common/profile): the sine with smootherstep ramp, unclamped */
+    /* the team's basal profiles (common/profile), unclamped */
     profile_params p = profile_sine_default(dr->amplitude, dr->period);
+    p.kind = dr->kind;
     p.sine.phase = dr->phase;
     p.sine.centre = dr->centre;
     p.sine.ramp_periods = dr->ramp_periods;
+    p.sweep = dr->sweep;
+    p.sampled = dr->sampled;
     profile_eval(&p, t, theta, dtheta);
 }
 
@@ -187,6 +222,44 @@ static int groot(sunrealtype t, N_Vector y, sunrealtype *g, void *ud)
         default:
             g[r] = d->mode[j] == FIL_LOCK_MIN ? -d->lambda[j] : d->lambda[j];
             break;
+        }
+    }
+    return 0;
+}
+
+/* The analytic Jacobian for the dense and band solvers: every joint's (fil_jacobian), the free
+ * joints' block copied into CVODE's matrix (the band solver keeps its band of it). */
+static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                  N_Vector t2, N_Vector t3)
+{
+    sim_data *d = ud;
+    (void)fy;
+    (void)t1;
+    (void)t2;
+    (void)t3;
+    double *a = scatter(d, y), th, dth;
+    size_t nj = d->nj, nf = d->n_free;
+    if (nf == 0) {
+        SUNMatZero(J);
+        return 0;
+    }
+    base_at(d, t, &th, &dth);
+    fil_out out = { d->dalpha, NULL, NULL, { 0, 0 }, 0, 0, 0, 0 };
+    fil_jacobian(&d->m->fil, th, dth, a, events_on(d) ? d->mode : NULL, d->jwork, &out, d->jac, nj);
+    if (SUNMatGetID(J) == SUNMATRIX_DENSE) {
+        for (size_t c = 0; c < nf; c++) {
+            const double *col = d->jac + nj * d->free_idx[c];
+            double *dst = SM_COLUMN_D(J, (sunindextype)c);
+            for (size_t r = 0; r < nf; r++)
+                dst[r] = col[d->free_idx[r]];
+        }
+    } else {
+        sunindextype mu = SM_UBAND_B(J), ml = SM_LBAND_B(J), n = (sunindextype)nf;
+        for (sunindextype c = 0; c < n; c++) {
+            const double *col = d->jac + nj * d->free_idx[c];
+            sunindextype r0 = c - mu < 0 ? 0 : c - mu, r1 = c + ml >= n ? n - 1 : c + ml;
+            for (sunindextype r = r0; r <= r1; r++)
+                SM_ELEMENT_B(J, r, c) = col[d->free_idx[r]];
         }
     }
     return 0;
@@ -304,6 +377,9 @@ static void cv_destroy(sim_data *d)
         SUNMatDestroy(d->A);
     if (d->y)
         N_VDestroy(d->y);
+    if (d->ydky)
+        N_VDestroy(d->ydky);
+    d->ydky = NULL;
     d->cv = NULL;
     d->LS = NULL;
     d->A = NULL;
@@ -334,6 +410,12 @@ static sim_status cv_setup(sim_data *d)
     }
     sunindextype n = (sunindextype)(d->n_free ? d->n_free : 1);
     int flag = 0;
+/* each CVODE set-up call checked: the first that fails is named (CV_CALL), none after it runs */
+#define SETUP(call)                                                                                \
+    do {                                                                                           \
+        if (flag == 0 && CV_CALL(call, d->err, sizeof d->err, "sim"))                              \
+            flag = -1;                                                                             \
+    } while (0)
     d->ls_ready = 0; /* new modes, new state: the elastic solver sets up again */
     if (d->cv && n == d->cv_n) {
         flush_stats(d);
@@ -341,12 +423,14 @@ static sim_status cv_setup(sim_data *d)
             NV_Ith_S(d->y, k) = d->alpha[d->free_idx[k]];
         if (d->n_free == 0)
             NV_Ith_S(d->y, 0) = 0.0;
-        flag = CVodeReInit(d->cv, d->t, d->y);
+        SETUP(CVodeReInit(d->cv, d->t, d->y));
     } else {
         cv_destroy(d);
         d->y = N_VNew_Serial(n, d->ctx);
         if (!d->y)
             return SIM_ERR_NOMEM;
+        if (!m->sundials_kernels)
+            sim_kernels_nvector(d->y); /* CVODE's vectors are clones of y */
         for (size_t k = 0; k < d->n_free; k++)
             NV_Ith_S(d->y, k) = d->alpha[d->free_idx[k]];
         if (d->n_free == 0)
@@ -355,9 +439,9 @@ static sim_status cv_setup(sim_data *d)
         if (!d->cv)
             return SIM_ERR_NOMEM;
         CVodeSetErrHandlerFn(d->cv, err_handler, d);
-        flag |= CVodeInit(d->cv, rhs, d->t, d->y);
-        flag |= CVodeSStolerances(d->cv, m->rtol, m->atol);
-        flag |= CVodeSetUserData(d->cv, d);
+        SETUP(CVodeInit(d->cv, rhs, d->t, d->y));
+        SETUP(CVodeSStolerances(d->cv, m->rtol, m->atol));
+        SETUP(CVodeSetUserData(d->cv, d));
         sim_linsol ls = m->linsol;
         if (ls == SIM_LINSOL_AUTO)
             ls = n < SIM_LINSOL_AUTO_N ? SIM_LINSOL_DENSE : SIM_LINSOL_ELASTIC;
@@ -367,30 +451,51 @@ static sim_status cv_setup(sim_data *d)
         } else if (ls == SIM_LINSOL_BAND && m->bandwidth < n - 1) {
             sunindextype bw = m->bandwidth;
             d->A = SUNBandMatrix(n, bw, bw, d->ctx);
-            d->LS = d->A ? SUNLinSol_Band(d->y, d->A, d->ctx) : NULL;
+            if (d->A && !m->sundials_kernels)
+                d->LS = sim_kernels_band_solver(d->ctx);
+            else
+                d->LS = d->A ? SUNLinSol_Band(d->y, d->A, d->ctx) : NULL;
         } else {
             d->A = SUNDenseMatrix(n, n, d->ctx);
-            d->LS = d->A ? SUNLinSol_Dense(d->y, d->A, d->ctx) : NULL;
+            if (d->A && !m->sundials_kernels)
+                d->LS = sim_kernels_dense_solver(d->ctx);
+            else
+                d->LS = d->A ? SUNLinSol_Dense(d->y, d->A, d->ctx) : NULL;
         }
+        if (d->A && !m->sundials_kernels)
+            sim_kernels_matrix(d->A); /* lsetup's copies and I - gamma J */
         if (!d->LS)
             return SIM_ERR_NOMEM;
-        flag |= CVodeSetLinearSolver(d->cv, d->LS, d->A);
-        flag |= CVodeSetMaxNumSteps(d->cv, m->max_steps);
+        SETUP(CVodeSetLinearSolver(d->cv, d->LS, d->A));
+        if (d->A && !m->jacobian_dq) {
+            if (!d->jac) {
+                size_t nj = d->nj ? d->nj : 1;
+                d->jac = malloc((nj * nj + fil_jacobian_work_size(d->N)) * sizeof(double));
+                if (!d->jac)
+                    return SIM_ERR_NOMEM;
+                d->jwork = d->jac + nj * nj;
+            }
+            SETUP(CVodeSetJacFn(d->cv, jac_fn));
+        }
+        if (d->A)
+            SETUP(CVodeSetJacEvalFrequency(d->cv, m->jac_every > 0 ? m->jac_every : SIM_JAC_EVERY));
+        SETUP(CVodeSetMaxNumSteps(d->cv, m->max_steps));
         if (m->hmax > 0.0)
-            flag |= CVodeSetMaxStep(d->cv, m->hmax);
-        flag |= CVodeSetNoInactiveRootWarn(d->cv);
+            SETUP(CVodeSetMaxStep(d->cv, m->hmax));
+        SETUP(CVodeSetNoInactiveRootWarn(d->cv));
         d->cv_n = n;
     }
-    if (flag == 0)
-        flag = CVodeRootInit(d->cv, d->n_roots, d->n_roots ? groot : NULL);
+    SETUP(CVodeRootInit(d->cv, d->n_roots, d->n_roots ? groot : NULL));
     if (flag == 0 && d->n_roots) {
         for (int r = 0; r < d->n_roots; r++)
             d->rootdir[r] = -1;
-        flag = CVodeSetRootDirection(d->cv, d->rootdir);
+        SETUP(CVodeSetRootDirection(d->cv, d->rootdir));
     }
     d->acc.reinits++;
+#undef SETUP
     if (flag != 0) {
-        snprintf(d->err, sizeof d->err, "CVODE set-up failed at t = %.17g", d->t);
+        size_t l = strlen(d->err);
+        snprintf(d->err + l, sizeof d->err - l, " at t = %.17g", d->t);
         return SIM_ERR_SOLVER;
     }
     return SIM_OK;
@@ -442,7 +547,8 @@ static void resolve_modes(sim_data *d)
 sim_data *sim_data_new(const sim_model *m)
 {
     size_t N = m->fil.n_links, nj = N ? N - 1 : 0, nr = 2 * nj + 1;
-    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N;
+    size_t ns = m->drive.kind == PROFILE_SAMPLED ? m->drive.sampled.n : 0;
+    size_t nd = 7 * nj + fil_work_size(N) + fil_newton_work_size(N) + 1 + 3 * N + 2 * ns;
     size_t bytes = sizeof(sim_data) + nd * sizeof(double) + (nj + nr) * sizeof(size_t) +
                    3 * nr * sizeof(int) + 2 * nj + 16;
     /* one allocation: the struct, then doubles, size_t, int, char arrays */
@@ -453,7 +559,7 @@ sim_data *sim_data_new(const sim_model *m)
     double *dp = (double *)(void *)(p + sizeof(sim_data));
     /* the model is copied, arrays and all: a caller may change or free its own afterwards */
     d->own = *m;
-    double *own_h = dp + nd - 3 * N;
+    double *own_h = dp + nd - 3 * N - 2 * ns;
     memcpy(own_h, m->fil.h, N * sizeof(double));
     memcpy(own_h + N, m->fil.c_n, N * sizeof(double));
     memcpy(own_h + 2 * N, m->fil.c_t, N * sizeof(double));
@@ -463,6 +569,15 @@ sim_data *sim_data_new(const sim_model *m)
     d->own.fil.h = d->own.h;
     d->own.fil.c_n = d->own.c_n;
     d->own.fil.c_t = d->own.c_t;
+    d->own.drive_samples = NULL; /* not the run's to free */
+    if (ns) {
+        double *own_s = own_h + 3 * N;
+        memcpy(own_s, m->drive.sampled.t, ns * sizeof(double));
+        memcpy(own_s + ns, m->drive.sampled.angle, ns * sizeof(double));
+        d->own.drive.sampled.t = own_s;
+        d->own.drive.sampled.angle = own_s + ns;
+        d->own.drive.sampled.rate = NULL;
+    }
     d->m = &d->own;
     d->N = N;
     d->nj = nj;
@@ -498,6 +613,8 @@ void sim_data_free(sim_data *d)
         return;
     cv_destroy(d);
     SUNContext_Free(&d->ctx);
+    free(d->jac);
+    free(d->now_buf);
     free(d);
 }
 
@@ -509,6 +626,8 @@ sim_status sim_reset(sim_data *d, double t0, const double *alpha)
     d->err[0] = 0;
     d->t = t0;
     d->measured = 0;
+    d->root_pending = 0;
+    d->gen++;
     d->zeno_t = t0;
     d->zeno_count = 0;
     for (size_t j = 0; j < d->nj; j++) {
@@ -530,6 +649,7 @@ sim_status sim_reset(sim_data *d, double t0, const double *alpha)
 
 void sim_step1(sim_data *d, double t_next, const double *meas)
 {
+    d->gen++; /* the base in view may change */
     if (!meas) {
         d->measured = 0;
         return;
@@ -549,6 +669,7 @@ void sim_step1(sim_data *d, double t_next, const double *meas)
 /* Copy the integrator's state back into the joint angles. */
 static void gather(sim_data *d)
 {
+    d->gen++;
     for (size_t k = 0; k < d->n_free; k++)
         d->alpha[d->free_idx[k]] = NV_Ith_S(d->y, k);
 }
@@ -580,6 +701,7 @@ static sim_status handle_event(sim_data *d)
         }
     }
     resolve_modes(d);
+    d->gen++;
     d->acc.events++;
     /* Zeno guard: events piling up at one instant (relative 1e-12 of a period). */
     if (d->t - d->zeno_t <= 1e-12 * d->m->drive.period) {
@@ -596,8 +718,22 @@ static sim_status handle_event(sim_data *d)
     return cv_setup(d);
 }
 
+static int pending_root(sim_data *d, double t_end, const double *ts, size_t nts, size_t *k,
+                        sim_sample_fn f, void *ctx, sim_status *st);
+
 sim_status sim_step2(sim_data *d, double t_next)
 {
+    if (d->root_pending) {
+        size_t k = 0;
+        sim_status st = SIM_OK;
+        int r = pending_root(d, t_next, NULL, 0, &k, NULL, NULL, &st);
+        if (r < 0)
+            return st;
+        if (r > 0) {
+            d->t = t_next;
+            return SIM_OK;
+        }
+    }
     while (d->t < t_next) {
         if (d->measured)
             CVodeSetStopTime(d->cv, t_next);
@@ -621,8 +757,151 @@ sim_status sim_step2(sim_data *d, double t_next)
             return SIM_ERR_SOLVER;
         }
         d->t = t_next;
+        d->gen++;
     }
     return SIM_OK;
+}
+
+/* A CVODE failure's message (flag < 0) with the time reached. */
+static sim_status solver_failed(sim_data *d, int flag, double tret)
+{
+    char reason[200];
+    snprintf(reason, sizeof reason, "%.199s", d->err);
+    char *name = CVodeGetReturnFlagName(flag); /* malloc'd by CVODE */
+    snprintf(d->err, sizeof d->err, "%.40s at t = %.10g: %.199s", name ? name : "CVODE", tret,
+             reason);
+    free(name);
+    return SIM_ERR_SOLVER;
+}
+
+/* The state at ts (within CVODE's last step) into d->alpha and d->t. */
+static int dense_at(sim_data *d, double ts)
+{
+    if (!d->ydky) {
+        d->ydky = N_VClone(d->y);
+        if (!d->ydky)
+            return -1;
+    }
+    if (CVodeGetDky(d->cv, ts, 0, d->ydky) != CV_SUCCESS)
+        return -1;
+    for (size_t k = 0; k < d->n_free; k++)
+        d->alpha[d->free_idx[k]] = NV_Ith_S(d->ydky, k);
+    d->t = ts;
+    d->gen++;
+    return 0;
+}
+
+/* Error at a failed dense output. */
+static sim_status dky_failed(sim_data *d, double t)
+{
+    snprintf(d->err, sizeof d->err, "CVodeGetDky failed at t = %.17g", t);
+    return SIM_ERR_SOLVER;
+}
+
+/* A joint event CVODE reported at d->root_t, beyond the end of the call that took the step
+ * (CV_ONE_STEP cannot stop at the end as CV_NORMAL does): outputs and the state up to the root
+ * still come from the step's interpolant (CVODE is not called until the event is handled), the
+ * root's state is still in d->y. Handles the event once the root is reached: returns 1 when
+ * t_end is before the root (state at t_end in view), 0 when the event was handled, or -1. */
+static int pending_root(sim_data *d, double t_end, const double *ts, size_t nts, size_t *k,
+                        sim_sample_fn f, void *ctx, sim_status *st)
+{
+    double tr = d->root_t;
+    for (; *k < nts && ts[*k] < tr && ts[*k] <= t_end; (*k)++) {
+        if (dense_at(d, ts[*k])) {
+            *st = dky_failed(d, ts[*k]);
+            return -1;
+        }
+        f(ctx, d, *k);
+    }
+    if (t_end < tr) {
+        if (dense_at(d, t_end)) {
+            *st = dky_failed(d, t_end);
+            return -1;
+        }
+        return 1;
+    }
+    gather(d);
+    d->t = tr;
+    for (; *k < nts && ts[*k] <= tr; (*k)++)
+        f(ctx, d, *k);
+    d->root_pending = 0;
+    *st = handle_event(d);
+    return *st == SIM_OK ? 0 : -1;
+}
+
+sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_t nts,
+                             sim_sample_fn f, void *ctx)
+{
+    size_t k = 0;
+    sim_status st = SIM_OK;
+    if (d->measured) {
+        for (; k < nts; k++) {
+            st = sim_step2(d, ts[k]);
+            if (st != SIM_OK)
+                return st;
+            f(ctx, d, k);
+        }
+        return sim_step2(d, t_next);
+    }
+    long nsteps = 0; /* steps since the last output: the budget max_steps (as CV_NORMAL's) */
+    for (;;) {
+        if (d->root_pending) {
+            int r = pending_root(d, t_next, ts, nts, &k, f, ctx, &st);
+            if (r < 0)
+                return st;
+            if (r > 0)
+                return SIM_OK;
+            nsteps = 0;
+        }
+        if (d->n_free == 0) {
+            /* every joint locked: CVODE's steps on the dummy state are unbounded, and only the
+             * output times bound how far apart the constraint moments' signs are checked (as in
+             * sim_step2), so step to each output time */
+            double tn = k < nts ? ts[k] : t_next;
+            st = sim_step2(d, tn);
+            if (st != SIM_OK)
+                return st;
+            if (k == nts)
+                return SIM_OK;
+            f(ctx, d, k++);
+            continue;
+        }
+        sunrealtype tcur = d->t;
+        if (CVodeGetCurrentTime(d->cv, &tcur) != CV_SUCCESS)
+            tcur = d->t;
+        /* the outputs the last step covers, from its interpolant */
+        for (; k < nts && ts[k] <= tcur && ts[k] <= t_next; k++) {
+            if (dense_at(d, ts[k]))
+                return dky_failed(d, ts[k]);
+            f(ctx, d, k);
+            nsteps = 0;
+        }
+        if (tcur >= t_next) {
+            /* past the end: the state at t_next from the same interpolant (as CV_NORMAL) */
+            if (d->t != t_next && dense_at(d, t_next))
+                return dky_failed(d, t_next);
+            d->t = t_next;
+            return SIM_OK;
+        }
+        if (++nsteps > d->m->max_steps) {
+            snprintf(d->err, sizeof d->err,
+                     "CV_TOO_MUCH_WORK at t = %.10g: %ld steps before the next output time "
+                     "(solver.max_steps)",
+                     (double)tcur, d->m->max_steps);
+            return SIM_ERR_SOLVER;
+        }
+        /* tout only sets the first step's size and direction: the next output time, as the
+         * stepping driver's CV_NORMAL calls would */
+        sunrealtype tret = d->t, tout = k < nts ? ts[k] : t_next;
+        int flag = CVode(d->cv, tout, d->y, &tret, CV_ONE_STEP);
+        if (flag < 0)
+            return solver_failed(d, flag, tret);
+        if (flag == CV_ROOT_RETURN) {
+            d->root_pending = 1;
+            d->root_t = tret;
+        }
+    }
 }
 
 double sim_time(const sim_data *d)
@@ -645,14 +924,46 @@ const unsigned char *sim_modes(const sim_data *d)
     return d->mode;
 }
 
+/* The balances at the state in view, solved once per state: observers that ask again at the
+ * same sample (the analysis, then the force and energy series) get the cached solution. */
 void sim_solve_now(sim_data *d, fil_out *out)
 {
-    double *keep = out->dalpha;
-    if (!keep)
-        out->dalpha = d->dalpha;
-    out->power = 1; /* observers get the dissipation too */
-    solve_at(d, d->t, d->alpha, out);
-    out->dalpha = keep ? keep : NULL;
+    size_t nj = d->nj;
+    if (!d->now_buf) {
+        d->now_buf = malloc(3 * (nj ? nj : 1) * sizeof(double));
+        if (!d->now_buf) { /* no memory for the cache: solve straight into out */
+            double *keep = out->dalpha;
+            if (!keep)
+                out->dalpha = d->dalpha;
+            out->power = 1;
+            solve_at(d, d->t, d->alpha, out);
+            out->dalpha = keep;
+            return;
+        }
+    }
+    fil_out *c = &d->now_out;
+    if (!d->now_valid || d->now_gen != d->gen) {
+        memset(c, 0, sizeof *c);
+        c->dalpha = d->now_buf;
+        c->moment = d->now_buf + nj;
+        c->lambda = d->now_buf + 2 * nj;
+        c->power = 1; /* observers get the dissipation too */
+        solve_at(d, d->t, d->alpha, c);
+        d->now_gen = d->gen;
+        d->now_valid = 1;
+    }
+    if (out->dalpha)
+        memcpy(out->dalpha, c->dalpha, nj * sizeof(double));
+    if (out->moment)
+        memcpy(out->moment, c->moment, nj * sizeof(double));
+    if (out->lambda)
+        memcpy(out->lambda, c->lambda, nj * sizeof(double));
+    out->F_pin[0] = c->F_pin[0];
+    out->F_pin[1] = c->F_pin[1];
+    out->M_act = c->M_act;
+    out->D = c->D;
+    out->P_el = c->P_el;
+    out->power = 1;
 }
 
 void sim_get_stats(sim_data *d, sim_stats *out)

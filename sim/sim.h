@@ -3,6 +3,9 @@
  * fil_ model, with joint stops as events (root finding, mode switch, re-initialisation on the
  * reduced state) or as a penalty, and a prescribed or measured base angle.
  *
+ * The dense and band solvers get the exact Jacobian of the free-joint rates (fil_jacobian) unless
+ * jacobian_dq asks for CVODE's difference quotients.
+ *
  * sim_model: everything a scene says (geometry, law, limits, drag, drive, solver and run
  * options); built by scene_build (or by hand: sim_model_init then fill), then constant.
  * sim_data: everything that changes (state, joint modes, workspace, CVODE memory, counters);
@@ -21,6 +24,7 @@
 #define CILIUM_SIM_H
 
 #include "fil.h"
+#include "profile.h"
 
 #include <stddef.h>
 
@@ -32,6 +36,9 @@ typedef enum {
 } sim_status;
 
 #define SIM_LINSOL_AUTO_N 32
+/* Steps between Jacobian updates by default (CVODE's own is 51; an exact Jacobian is cheap
+ * enough that a fresher one saves more Newton iterations and steps than it costs). */
+#define SIM_JAC_EVERY 20
 
 typedef enum {
     SIM_LINSOL_DENSE = 0,
@@ -42,14 +49,24 @@ typedef enum {
                              * (the crossover measured by `cilium bench links`) */
 } sim_linsol;
 
-/* Base angle theta0(t) = centre + A w(t) sin(2 pi t / T + phase), w the smootherstep ramp over
- * ramp_periods periods (0: none). The same sine as common/profile's PROFILE_SINE. */
+/* The base angle theta0(t): any common/profile kind (kind 0, PROFILE_SINE, by default).
+ * - PROFILE_SINE: centre + A w(t) sin(2 pi t / T + phase), w the smootherstep ramp over
+ *   ramp_periods periods (0: none), as common/profile's PROFILE_SINE.
+ * - PROFILE_SWEEP: back and forth between sweep.from and sweep.to at sweep.speed with blended
+ *   turns (the paper's rig: 180 degrees at 5 degrees per second), forever.
+ * - PROFILE_SAMPLED: cubic Hermite through the model's samples (sim_model_set_samples), held at
+ *   the last one after it.
+ * period is the run's period for every kind: the sine's T, a sweep's back and forth (two half
+ * sweeps), the samples' span; run.periods, samples and period metrics count in it. Unclamped. */
 typedef struct {
-    double amplitude;    /* rad */
-    double period;       /* time unit */
-    double phase;        /* rad */
-    double centre;       /* rad */
-    double ramp_periods; /* >= 0 */
+    profile_kind kind;
+    double amplitude;        /* rad (sine) */
+    double period;           /* time unit (every kind: see above) */
+    double phase;            /* rad (sine) */
+    double centre;           /* rad (sine) */
+    double ramp_periods;     /* >= 0 (sine) */
+    profile_sweep sweep;     /* PROFILE_SWEEP: from, to (rad), speed (rad per time unit), blend */
+    profile_sampled sampled; /* PROFILE_SAMPLED: t, angle [n], owned by the model (rate NULL) */
 } sim_drive;
 
 typedef struct {
@@ -57,13 +74,20 @@ typedef struct {
     double *h;         /* [N] link lengths, owned (sim_model_init) */
     double *c_n, *c_t; /* [N] drag coefficients, owned */
     sim_drive drive;
+    double *drive_samples; /* [2 n] a sampled drive's t then angle, owned (or NULL) */
     /* solver */
     double rtol, atol;
     sim_linsol linsol;
-    int bandwidth;    /* band solver half-bandwidth (mu = ml) */
-    long max_steps;   /* CVODE mxstep per output interval */
-    double hmax;      /* maximum step (0: none) */
-    double event_tol; /* rad: a free joint may pass a stop by this much before the event */
+    int bandwidth;        /* band solver half-bandwidth (mu = ml) */
+    long max_steps;       /* CVODE mxstep per output interval */
+    double hmax;          /* maximum step (0: none) */
+    double event_tol;     /* rad: a free joint may pass a stop by this much before the event */
+    int jacobian_dq;      /* dense, band: 1 CVODE's difference quotients, 0 (default) the analytic
+                           * Jacobian (fil_jacobian, the recursion differentiated, O(N^2)) */
+    int sundials_kernels; /* 1: SUNDIALS' own vector operations and dense/band LU; 0 (default)
+                           * the compiled ones of sim_kernels.h (LAPACK) */
+    int jac_every;        /* dense, band: the most steps between Jacobian updates (CVODE's msbj;
+                           * 0: SIM_JAC_EVERY) */
     /* run */
     double periods;         /* periods to run (> 0) */
     int samples_per_period; /* output times per period (>= 1) */
@@ -84,6 +108,10 @@ typedef struct {
 int sim_model_init(sim_model *m, size_t n_links);
 void sim_model_free(sim_model *m);
 
+/* Make the drive a sampled one through t[n], angle[n] (copied; t strictly increasing, n >= 2),
+ * its period the samples' span t[n-1] - t[0]. Returns 0 or -1 (no memory). */
+int sim_model_set_samples(sim_model *m, const double *t, const double *angle, size_t n);
+
 /* One allocation sized from the model, holding its own copy of it (arrays included: the
  * caller may change or free m afterwards); the state is straight (alpha = 0) at t = 0.
  * sim_data_model() returns that copy. */
@@ -101,6 +129,17 @@ void sim_step1(sim_data *d, double t_next, const double *meas);
 /* Integrate to t_next (events handled on the way). */
 sim_status sim_step2(sim_data *d, double t_next);
 
+/* Integrate to t_next like sim_step2, calling f(ctx, d, k) at each output time ts[k] (nts of
+ * them, increasing, in (sim_time(d), t_next]) with the state at ts[k] in view (sim_time,
+ * sim_alpha, sim_base, sim_solve_now): taken from CVODE's dense output of the step that covers
+ * it (CVodeGetDky), not by stopping there, so the outputs cost no steps and no root checks;
+ * events are located and switched on the way as in sim_step2 (an output at an event time sees
+ * the state before the switch). f may not step d. With a measured base (sim_step1 with meas)
+ * it falls back to sim_step2 at each output time. */
+typedef void (*sim_sample_fn)(void *ctx, sim_data *d, size_t k);
+sim_status sim_step2_samples(sim_data *d, double t_next, const double *ts, size_t nts,
+                             sim_sample_fn f, void *ctx);
+
 /* Drive angle and rate at time t (the profile; no measurement). */
 void sim_drive_eval(const sim_drive *dr, double t, double *theta, double *dtheta);
 
@@ -110,7 +149,8 @@ void sim_base(const sim_data *d, double *theta0, double *dtheta0);
 const double *sim_alpha(const sim_data *d);
 const unsigned char *sim_modes(const sim_data *d);
 
-/* Solve the balances at the current state (observers): fills out (arrays [N-1] or NULL). */
+/* Solve the balances at the current state (observers): fills out (arrays [N-1] or NULL), with
+ * the dissipation. Solved once per state: a second call at the same state copies the first. */
 void sim_solve_now(sim_data *d, fil_out *out);
 
 void sim_get_stats(sim_data *d, sim_stats *out);
@@ -156,6 +196,8 @@ typedef struct {
                             * fluid (the filament is force-free): the net pumping */
     double tip_amplitude;  /* last complete period: max_t |x_tip - mean_t x_tip| */
     int complete;          /* complete periods seen */
+    int no_force;          /* set by the caller: skip the per-sample solve for the force
+                            * (pin_force_mean and pump_force then stay 0) */
     double *xbuf, *ybuf;   /* [N+1] scratch */
 } sim_analysis;
 

@@ -1,95 +1,41 @@
 /* drive_port.c: the servo end of `cilium drive` (see drive_port.h). */
-#define _GNU_SOURCE /* posix_openpt, grantpt, unlockpt, ptsname */
 #include "drive_port.h"
 
 #include "bus_host.h"
+#include "bus_serve.h"
+#include "bus_virtual.h"
 #include "servo.h"
 #include "xl430.h"
 
 #include <errno.h>
-#include <fcntl.h>
-#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 struct drive_port {
     drive_port_kind kind;
-    bus_transport vt; /* the virtual transport (DRIVE_PORT_VIRTUAL) */
+    bus_virtual vt;   /* the virtual-clock transport (DRIVE_PORT_VIRTUAL) */
     bus_host *host;   /* path, or the pty slave (DRIVE_PORT_MOCK) */
     servo_bus *sb;    /* mock kinds */
     servo_unit *unit; /* the servo (its slot does not move) */
     uint8_t id;
     uint32_t baud;
-    uint64_t vnow; /* virtual clock, us */
     /* pty mock */
     pthread_t thr;
     int thr_started;
     pthread_mutex_t mu;
     atomic_int stop;
     int master, slave_hold;
-    uint64_t t0; /* CLOCK_MONOTONIC at the mock's time 0 */
+    bus_serve *serve; /* the server of the pty's master end */
     char desc[1024];
 };
 
-/* ---- the virtual transport: the servo model on a virtual clock ---- */
-
-/* Bytes from the host take their wire time (10 bits each) and arrive together at its end. */
-static int v_write(void *ctx, const uint8_t *data, size_t n)
-{
-    drive_port *p = ctx;
-    if (servo_bus_disconnected(p->sb))
-        return -EPIPE;
-    p->vnow += ((uint64_t)n * 10u * 1000000u + p->baud - 1u) / p->baud;
-    servo_bus_rx(p->sb, data, n, p->vnow);
-    return 0;
-}
-
-/* Jump the clock to the next reply byte (or the deadline) and hand out what is due. */
-static int v_read(void *ctx, uint8_t *buf, size_t cap, size_t *got, uint64_t deadline_us)
-{
-    drive_port *p = ctx;
-    *got = 0;
-    for (;;) {
-        if (servo_bus_disconnected(p->sb))
-            return -EIO; /* the line is dead: a pty mock hangs up, the read sees EIO */
-        size_t n = servo_bus_tx(p->sb, p->vnow, buf, cap);
-        if (n) {
-            /* take every byte of the reply due at once: jump to the last queued byte */
-            *got = n;
-            return 0;
-        }
-        uint64_t next = servo_bus_next_tx_us(p->sb);
-        if (next == UINT64_MAX || next > deadline_us) {
-            if (deadline_us > p->vnow)
-                p->vnow = deadline_us;
-            servo_bus_advance(p->sb, p->vnow);
-            return 0;
-        }
-        p->vnow = next > p->vnow ? next : p->vnow;
-    }
-}
-
-static int v_flush(void *ctx)
-{
-    drive_port *p = ctx;
-    uint8_t junk[256];
-    while (servo_bus_tx(p->sb, p->vnow, junk, sizeof junk) > 0) {
-    }
-    return 0;
-}
-
-static uint64_t v_now(void *ctx)
-{
-    return ((drive_port *)ctx)->vnow;
-}
-
-/* ---- the pty mock: a thread serving the model on the master side ---- */
+/* ---- the pty mock: a thread serving the model on the master side (host/transport/bus_serve) ----
+ */
 
 static uint64_t mono_us(void)
 {
@@ -99,77 +45,16 @@ static uint64_t mono_us(void)
 static void *mock_thread(void *arg)
 {
     drive_port *p = arg;
-    uint8_t out[4096], in[4096];
-    size_t out_len = 0;
     while (!atomic_load(&p->stop)) {
-        uint64_t now = mono_us() - p->t0;
-        pthread_mutex_lock(&p->mu);
-        size_t got = servo_bus_tx(p->sb, now, out + out_len, sizeof out - out_len);
-        int dead = servo_bus_disconnected(p->sb);
-        uint64_t next = servo_bus_next_tx_us(p->sb);
-        pthread_mutex_unlock(&p->mu);
-        out_len += got;
-        while (out_len) {
-            ssize_t w = write(p->master, out, out_len);
-            if (w <= 0)
-                break; /* full or nobody there: try again after the poll */
-            memmove(out, out + w, out_len - (size_t)w);
-            out_len -= (size_t)w;
-        }
-        if (dead) {
+        if (bus_serve_step(p->serve) == BUS_SERVE_DISCONNECT) {
             /* the disconnect fault: hang up (the slave then reads EIO / 0) */
             close(p->master);
             close(p->slave_hold);
             p->master = p->slave_hold = -1;
             return NULL;
         }
-        uint64_t wait = next == UINT64_MAX || next > now + 2000 ? 2000 : next - now;
-        if (out_len && wait > 500)
-            wait = 500;
-        /* wake when the next reply byte is due (us resolution: a ms poll would add up to a
-         * millisecond to every reply) */
-        struct pollfd pf = { p->master, POLLIN, 0 };
-        struct timespec ts = { 0, (long)wait * 1000 };
-        int r = ppoll(&pf, 1, &ts, NULL);
-        if (r <= 0 || !(pf.revents & POLLIN))
-            continue;
-        ssize_t n = read(p->master, in, sizeof in);
-        if (n > 0) {
-            now = mono_us() - p->t0;
-            pthread_mutex_lock(&p->mu);
-            servo_bus_rx(p->sb, in, (size_t)n, now);
-            pthread_mutex_unlock(&p->mu);
-        }
     }
     return NULL;
-}
-
-/* A pty pair with a raw slave; the master is served by the thread. Returns the slave path. */
-static const char *open_pty(drive_port *p, char *err, size_t errlen)
-{
-    int m = posix_openpt(O_RDWR | O_NOCTTY);
-    if (m < 0 || grantpt(m) != 0 || unlockpt(m) != 0) {
-        snprintf(err, errlen, "mock: cannot create a pseudo-terminal: %s", strerror(errno));
-        if (m >= 0)
-            close(m);
-        return NULL;
-    }
-    const char *name = ptsname(m);
-    struct termios tio;
-    if (!name || tcgetattr(m, &tio) != 0) {
-        snprintf(err, errlen, "mock: pty: %s", strerror(errno));
-        close(m);
-        return NULL;
-    }
-    cfmakeraw(&tio);
-    tio.c_cflag |= CLOCAL | CREAD;
-    tcsetattr(m, TCSANOW, &tio);
-    /* hold a slave of our own so that the master never sees EIO between client opens */
-    p->slave_hold = open(name, O_RDWR | O_NOCTTY | O_NONBLOCK);
-    int fl = fcntl(m, F_GETFL);
-    fcntl(m, F_SETFL, fl | O_NONBLOCK);
-    p->master = m;
-    return name;
 }
 
 drive_port *drive_port_open(const drive_opts *o, char *err, size_t errlen)
@@ -224,28 +109,35 @@ drive_port *drive_port_open(const drive_opts *o, char *err, size_t errlen)
     }
     if (is_virtual) {
         p->kind = DRIVE_PORT_VIRTUAL;
-        p->vt.ctx = p;
-        p->vt.write = v_write;
-        p->vt.read = v_read;
-        p->vt.flush_input = v_flush;
-        p->vt.set_baud = NULL;
-        p->vt.now_us = v_now;
+        bus_virtual_init(&p->vt, p->sb, o->baud, 0);
         snprintf(p->desc, sizeof p->desc,
                  "in-process mock XL430 on a virtual clock (bytes at %u bit/s)", (unsigned)o->baud);
         return p;
     }
     p->kind = DRIVE_PORT_MOCK;
     pthread_mutex_init(&p->mu, NULL);
-    const char *slave = open_pty(p, err, errlen);
-    char slave_path[128];
-    if (slave)
-        snprintf(slave_path, sizeof slave_path, "%s", slave);
-    p->host = slave ? bus_host_open_termios(slave_path, o->baud, err, errlen) : NULL;
+    char slave_path[128], perr[300];
+    int ok = bus_serve_open_pty(o->baud, &p->master, &p->slave_hold, slave_path, sizeof slave_path,
+                                perr, sizeof perr) == 0;
+    if (!ok)
+        snprintf(err, errlen, "mock: %s", perr);
+    p->host = ok ? bus_host_open_termios(slave_path, o->baud, err, errlen) : NULL;
     if (!p->host) {
         drive_port_close(p);
         return NULL;
     }
-    p->t0 = mono_us();
+    p->serve = malloc(sizeof *p->serve);
+    if (!p->serve) {
+        snprintf(err, errlen, "out of memory");
+        drive_port_close(p);
+        return NULL;
+    }
+    /* short sleeps: the drive's thread changes the load between the mock's steps */
+    bus_serve_init(p->serve, p->sb, p->master, p->master);
+    p->serve->is_pty = 1;
+    p->serve->mu = &p->mu;
+    p->serve->max_wait_us = 2000;
+    p->serve->out_wait_us = 500;
     atomic_store(&p->stop, 0);
     if (pthread_create(&p->thr, NULL, mock_thread, p) != 0) {
         snprintf(err, errlen, "mock: cannot start its thread");
@@ -273,6 +165,7 @@ void drive_port_close(drive_port *p)
         close(p->slave_hold);
     if (p->kind == DRIVE_PORT_MOCK)
         pthread_mutex_destroy(&p->mu);
+    free(p->serve);
     free(p->sb);
     free(p);
 }
@@ -284,7 +177,7 @@ drive_port_kind drive_port_kind_of(const drive_port *p)
 
 const bus_transport *drive_port_transport(drive_port *p)
 {
-    return p->kind == DRIVE_PORT_VIRTUAL ? &p->vt : &p->host->transport;
+    return p->kind == DRIVE_PORT_VIRTUAL ? &p->vt.transport : &p->host->transport;
 }
 
 void drive_port_bus_config(const drive_port *p, bus_config *c)
@@ -304,15 +197,13 @@ const char *drive_port_describe(const drive_port *p)
 
 uint64_t drive_port_now_us(drive_port *p)
 {
-    return p->kind == DRIVE_PORT_VIRTUAL ? p->vnow : mono_us();
+    return p->kind == DRIVE_PORT_VIRTUAL ? p->vt.now_us : mono_us();
 }
 
 int drive_port_sleep_until(drive_port *p, uint64_t t_us)
 {
     if (p->kind == DRIVE_PORT_VIRTUAL) {
-        if (t_us > p->vnow)
-            p->vnow = t_us;
-        servo_bus_advance(p->sb, p->vnow);
+        bus_virtual_advance(&p->vt, t_us);
         return 0;
     }
     struct timespec ts = { (time_t)(t_us / 1000000u), (long)(t_us % 1000000u) * 1000 };
