@@ -74,8 +74,10 @@ static void on_signal(int sig)
     stop_signal = sig;
 }
 
-/* A run that a signal may stop: the observers jump back to the runner at the next output time
- * (sim_run has no stop request; it keeps nothing the caller needs after the jump). */
+/* A run that a signal may stop: the observers jump back to the runner at the next output time.
+ * sim_run has no stop request, so its own scratch (output times, until_periodic's periods) is
+ * left allocated; the process exits right after (a stop hook in sim_observer would let sim_run
+ * return instead, and free it). */
 typedef struct {
     int enabled;
     jmp_buf jump;

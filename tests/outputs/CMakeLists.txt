@@ -11,12 +11,12 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_kymograph.py
                    $<TARGET_FILE:kymo_known> ${CMAKE_CURRENT_BINARY_DIR}/kymograph)
   set_tests_properties(test_kymograph_colours PROPERTIES TIMEOUT 60 ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/sweep/lsan.supp")
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
 if(Python3_Interpreter_FOUND)
   add_test(NAME test_outputs
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_outputs.py
                    $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/work)
   set_tests_properties(test_outputs PROPERTIES TIMEOUT 600 ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/sweep/lsan.supp")
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()
