@@ -2,7 +2,7 @@
  * [--metric NAME]... [--map NAME]...`: the Cartesian grid of scene overrides, each point run by
  * the same path as `cilium sim` (cmd_sim_run_tree) into DIR/points/<index>/, in parallel
  * (OpenMP threads; MPI ranks in cilium-mpi), resumable; DIR/sweep.csv (one row per point) and
- * PNG maps of chosen metrics (see README "## Sweeps and figures").
+ * PNG maps of chosen metrics (docs/outputs.md "cilium sweep").
  *
  * Contract: values are "v1,v2,..." (numbers or strings, as --set takes them), "lin:a:b:n" or
  * "log:a:b:n" (n >= 2, a and b > 0 for log); `filament.stiffness.ratio` is derived: E_L = ratio
