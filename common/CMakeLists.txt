@@ -1,5 +1,5 @@
 # common/: freestanding C11 shared by the host and the firmware. Every .c here is part
-# of the library; no I/O, no malloc, no globals (DESIGN.md section 2).
+# of the library; no I/O, no malloc, no globals (docs/design.md section 2).
 cilium_folder_library(cilium_common ${CMAKE_CURRENT_SOURCE_DIR})
 # -ffreestanding keeps the hosted library out of common/; -fbuiltin (which -ffreestanding turns
 # off) lets the host compiler still treat the math functions as builtins, so sin and cos of

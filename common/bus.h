@@ -48,8 +48,8 @@
 #define BUS_ID_MAX       252u  /* largest device ID */
 #define BUS_ID_BROADCAST 0xFEu /* every device; answers only ping and the group reads */
 
-/* Status packet ERR byte (PROTOCOL.md 2.4): bit 7 alert (Hardware Error Status(70) is not
- * zero), bits 6..0 the error number. */
+/* Status packet ERR byte (docs/protocol.md section 2.4): bit 7 alert (Hardware Error Status(70) is
+ * not zero), bits 6..0 the error number. */
 #define BUS_STATUS_ALERT      0x80u
 #define BUS_STATUS_ERROR_MASK 0x7Fu
 
@@ -198,12 +198,11 @@ bus_error bus_set_baud(bus *b, uint32_t baud);
 /* PING id (0..252). info may be NULL. */
 bus_error bus_ping(bus *b, uint8_t id, bus_ping_info *info);
 
-/* Broadcast PING: every device on the line answers (PROTOCOL.md 2.2). Waits the whole window
- * (window_us, or 0 for bus_scan_window_us()) and stores the first cap answers in found[] in
+/* Broadcast PING: every device on the line answers (docs/protocol.md section 2.2). Waits the whole
+ * window (window_us, or 0 for bus_scan_window_us()) and stores the first cap answers in found[] in
  * order of arrival; *count gets how many came (more than cap: BUS_ERR_OVERFLOW, the first cap
- * kept). The same ID twice means two devices share it. BUS_OK when at least one answered, else
- * why none did (timeout, garbage: perhaps another baud, CRC: answers that collided). Not
- * retried. */
+ * kept). The same ID twice means two devices share it. BUS_OK when at least one answered, else why
+ * none did (timeout, garbage: perhaps another baud, CRC: answers that collided). Not retried. */
 bus_error bus_ping_broadcast(bus *b, bus_ping_reply *found, size_t cap, size_t *count,
                              uint32_t window_us);
 

@@ -1,4 +1,4 @@
-/* dxl.h: the Dynamixel Protocol 2.0 codec (PROTOCOL.md sections 1-2). CRC-16, byte stuffing,
+/* dxl.h: the Dynamixel Protocol 2.0 codec (docs/protocol.md sections 1-2). CRC-16, byte stuffing,
  * packet builders for every instruction and for status packets (including the combined reply of
  * Fast Sync Read / Fast Bulk Read, whole or block by block), a byte-fed incremental decoder for
  * both directions, parsers of instruction parameters for the device side and of fast replies for
@@ -52,7 +52,7 @@
 /* Buffer size that always holds a status packet with n params (before stuffing). */
 #define DXL_STATUS_SIZE_MAX(n) (DXL_STATUS_OVERHEAD + (n) + ((n) + 2u) / 3u)
 
-/* Instruction codes (PROTOCOL.md 2.1). */
+/* Instruction codes (docs/protocol.md section 2.1). */
 typedef enum {
     DXL_INST_PING = 0x01,
     DXL_INST_READ = 0x02,
@@ -88,7 +88,8 @@ typedef enum {
     DXL_BACKUP_RESTORE = 0x02,
 } dxl_backup_op;
 
-/* Status packet error byte (PROTOCOL.md 2.4): bit 7 is the hardware alert, bits 0-6 a number. */
+/* Status packet error byte (docs/protocol.md section 2.4): bit 7 is the hardware alert, bits 0-6 a
+ * number. */
 #define DXL_ERR_ALERT       0x80u
 #define DXL_ERR_NUMBER_MASK 0x7Fu
 #define DXL_ERR_RESULT_FAIL 0x01u
@@ -115,7 +116,7 @@ typedef enum {
 /* Short English name of an instruction ("?" if unknown); dxl_reject_str names a rejection. */
 const char *dxl_inst_str(uint8_t inst);
 
-/* True for the instruction codes of PROTOCOL.md 2.1 (including STATUS). */
+/* True for the instruction codes of docs/protocol.md section 2.1 (including STATUS). */
 bool dxl_inst_known(uint8_t inst);
 
 /* ---- Little-endian fields ------------------------------------------------------------------ */
@@ -176,7 +177,7 @@ static inline uint16_t dxl_crc16(const uint8_t *data, size_t n)
     return dxl_crc16_update(0, data, n);
 }
 
-/* ---- Byte stuffing (PROTOCOL.md 1.6) -------------------------------------------------------- */
+/* ---- Byte stuffing (docs/protocol.md section 1.6) ---- */
 
 /* Stuff a packet body (INST through the last param): after every FF FF FD in the input an
  * extra FD is written. Writes at most cap bytes to out (out must not overlap in). */
@@ -256,7 +257,8 @@ dxl_rc dxl_build_bulk_write(uint8_t *buf, size_t cap, const dxl_bulk_write_item 
 dxl_rc dxl_build_status(uint8_t *buf, size_t cap, uint8_t id, uint8_t err, const uint8_t *params,
                         size_t n_params, size_t *out_len);
 
-/* One device's block of a combined Fast Sync Read / Fast Bulk Read reply (PROTOCOL.md 2.3). */
+/* One device's block of a combined Fast Sync Read / Fast Bulk Read reply
+ * (docs/protocol.md section 2.3). */
 typedef struct {
     uint8_t id;
     uint8_t err;
@@ -397,9 +399,9 @@ dxl_rc dxl_decoder_init(dxl_decoder *d, uint8_t *buf, size_t cap);
  * Work per call is O(n + cap): rescanning buffered bytes never exceeds the buffer. */
 size_t dxl_decoder_feed(dxl_decoder *d, const uint8_t *in, size_t n, dxl_event *ev);
 
-/* The caller's inter-byte timeout expired (PROTOCOL.md 1.1: 1.5 ms on a device): everything
- * buffered is final. A packet in progress is reported as DXL_REJECT_TRUNCATED (and its bytes
- * rescanned for complete packets) by the following dxl_decoder_feed() calls: drain them with
+/* The caller's inter-byte timeout expired (docs/protocol.md section 1.1: 1.5 ms on a device):
+ * everything buffered is final. A packet in progress is reported as DXL_REJECT_TRUNCATED (and its
+ * bytes rescanned for complete packets) by the following dxl_decoder_feed() calls: drain them with
  * the loop above and n = 0. Harmless when nothing is in progress. */
 void dxl_decoder_timeout(dxl_decoder *d);
 

@@ -63,8 +63,9 @@ double fil_joint_moment(const fil_model *m, size_t i, double alpha)
     return mom;
 }
 
-/* Resistance of link k alone about its start, from the exact RFT integrals of MODEL.md:
- * F = -h K v - c_n h^2/2 omega n, T = -c_n h^2/2 n.v - c_n h^3/3 omega. */
+/* Resistance of link k alone about its start, from the exact RFT integrals of
+ * docs/model.md section 1.2: F = -h K v - c_n h^2/2 omega n, T = -c_n h^2/2 n.v - c_n h^3/3
+ * omega. */
 static void link_resistance(const fil_model *m, size_t k, double c, double s, fil_wrench *z)
 {
     double h = m->h[k], cn = m->c_n[k], ct = m->c_t[k];

@@ -1,4 +1,4 @@
-/* fil.h: the N-link filament model (MODEL.md section 1): a planar chain of rigid links pinned
+/* fil.h: the N-link filament model (docs/model.md section 1): a planar chain of rigid links pinned
  * at the base, whose base angle and rate are prescribed, in resistive-force-theory drag, with a
  * moment law per joint (fil_law) and optional unilateral joint limits (the rig's locking
  * hinges). fil_solve() gives the joint rates from the balances of the sub-filaments in O(N)

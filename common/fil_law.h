@@ -2,7 +2,7 @@
  * the small-amplitude beam solver: the moment m(kappa) a joint or a beam section carries at
  * curvature kappa, and its incremental stiffness dm/dkappa.
  *
- * Laws (MODEL.md section 1):
+ * Laws (docs/model.md section 1.5):
  *   uniform       m = E kappa
  *   tanh-secant   m = E(kappa) kappa, E(kappa) = E_R + (E_L - E_R)(1 + tanh(kappa/eps))/2  (the
  * paper) tanh-tangent  dm/dkappa = E(kappa), m(0) = 0: always monotone (not in the paper) The

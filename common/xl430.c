@@ -3,9 +3,10 @@
 
 #include <math.h>
 
-/* The control table: every address 0..661, sorted, gaps included (PROTOCOL.md 3.1-3.2; the
- * indirect slots are one row each). Init "-" in the manual is 0 here, except Goal PWM, which
- * starts at PWM Limit. Present-value rows carry the type's range; it is never checked (R). */
+/* The control table: every address 0..661, sorted, gaps included
+ * (docs/protocol.md sections 3.1-3.2; the indirect slots are one row each). Init "-" in the manual
+ * is 0 here, except Goal PWM, which starts at PWM Limit. Present-value rows carry the type's range;
+ * it is never checked (R). */
 const xl430_item xl430_items[] = {
     { 0, 2, XL430_ACCESS_R, XL430_AREA_EEPROM, 0, XL430_RULE_NONE, "Model Number", 1060, 0, 65535,
       "" },

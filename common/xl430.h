@@ -2,16 +2,17 @@
  * Shared by the mock servo (sim/servo), the firmware (which drives a real one) and the host.
  *
  * What it gives:
- *   - xl430_items[]: ONE const table of every address 0..661 (PROTOCOL.md 3.1-3.2): each named
- *     item with its size, access (R/RW), area (EEPROM/RAM), initial value, own range and unit,
- *     and the reserved gaps as XL430_ACCESS_NONE rows, so that the rows tile 0..661 exactly.
+ *   - xl430_items[]: ONE const table of every address 0..661 (docs/protocol.md sections 3.1-3.2):
+ *     each named item with its size, access (R/RW), area (EEPROM/RAM), initial value, own range and
+ *     unit, and the reserved gaps as XL430_ACCESS_NONE rows, so that the rows tile 0..661 exactly.
  *     The 56 indirect address slots and 56 indirect data slots are rows of their own.
  *   - lookup by address (xl430_find), generic little-endian get/set of 1, 2 or 4 bytes on a
  *     caller-owned table image of XL430_TABLE_SIZE (662) bytes;
- *   - xl430_check_write(): the error a real servo returns for a WRITE (PROTOCOL.md 3.4, 2.4),
- *     resolving indirect data slots to the bytes they map; xl430_check_read() likewise;
+ *   - xl430_check_write(): the error a real servo returns for a WRITE
+ *     (docs/protocol.md sections 3.4, 2.4), resolving indirect data slots to the bytes they map;
+ *     xl430_check_read() likewise;
  *   - address constants, the model number, the baud rate table and unit conversions with the
- *     exact constants of PROTOCOL.md 4.1.
+ *     exact constants of docs/protocol.md section 4.1.
  *
  * Contract: pure functions over caller-owned memory; no I/O, no allocation, no globals; every
  * function is reentrant and safe in an ISR. A table image is uint8_t[XL430_TABLE_SIZE], byte k
@@ -26,10 +27,11 @@
 #define XL430_TABLE_SIZE   662u  /* addresses 0..661 */
 #define XL430_MODEL_NUMBER 1060u /* 0x0424 */
 #define XL430_EEPROM_END   64u   /* addresses below this are EEPROM */
-/* Firmware version the mock reports: >= 45 has every feature used here (PROTOCOL.md 3.2). */
+/* Firmware version the mock reports: >= 45 has every feature used here
+ * (docs/protocol.md section 3.2). */
 #define XL430_FIRMWARE_VERSION_DEFAULT 46u
 
-/* ---- Addresses (PROTOCOL.md 3.1, 3.2) ---- */
+/* ---- Addresses (docs/protocol.md sections 3.1, 3.2) ---- */
 #define XL430_ADDR_MODEL_NUMBER           0u
 #define XL430_ADDR_MODEL_INFORMATION      2u
 #define XL430_ADDR_FIRMWARE_VERSION       6u
@@ -87,7 +89,7 @@
 #define XL430_ADDR_INDIRECT_DATA_29       634u /* slots 29..56: 634 + (k-29) */
 #define XL430_INDIRECT_SLOTS              56u
 
-/* ---- Bit fields (PROTOCOL.md 3.3) ---- */
+/* ---- Bit fields (docs/protocol.md section 3.3) ---- */
 #define XL430_DRIVE_REVERSE        0x01u /* Drive Mode: reverse direction */
 #define XL430_DRIVE_TIME_BASED     0x04u /* Drive Mode: time-based profile */
 #define XL430_DRIVE_TORQUE_ON_GOAL 0x08u /* Drive Mode: goal write turns torque on */
@@ -114,7 +116,7 @@
 #define XL430_BUS_WATCHDOG_TRIPPED  0xFFu   /* register 98 reads -1 after a trip */
 #define XL430_EXTENDED_POSITION_MAX 1048575 /* Goal Position range in extended mode: +-this */
 
-/* Status packet error numbers (PROTOCOL.md 2.4); the alert bit is or-ed on top. */
+/* Status packet error numbers (docs/protocol.md section 2.4); the alert bit is or-ed on top. */
 typedef enum {
     XL430_OK = 0,
     XL430_ERR_RESULT_FAIL = 1,
@@ -198,7 +200,7 @@ unsigned xl430_indirect_data_slot(uint16_t addr);
  * in its indirect address slot; otherwise addr itself. */
 uint16_t xl430_resolve(const uint8_t *table, uint16_t addr);
 
-/* ---- Rules (PROTOCOL.md 3.4) ---- */
+/* ---- Rules (docs/protocol.md section 3.4) ---- */
 #define XL430_WRITE_VIA_SECONDARY 0x01u /* the packet was addressed to the secondary ID */
 
 /* The error a real servo returns for WRITE of len bytes data[] at addr to this table, in the
@@ -217,8 +219,8 @@ xl430_error xl430_write(uint8_t *table, uint16_t addr, const uint8_t *data, uint
                         unsigned flags);
 
 /* READ of len bytes at addr: Access Error if any byte lies outside 0..661 (the newer manual);
- * reserved bytes inside the span read as 0 (PROTOCOL.md 3.2, [?]). len 0 is a Data Length
- * Error. */
+ * reserved bytes inside the span read as 0 (docs/protocol.md section 3.2, [?]). len 0 is a Data
+ * Length Error. */
 xl430_error xl430_check_read(uint16_t addr, uint16_t len);
 
 /* Copy len bytes at addr into out, resolving indirect data slots; call after
@@ -231,7 +233,7 @@ uint32_t xl430_baud_bps(uint8_t value);
 /* Register value for exactly this bit/s, -1 if none. */
 int xl430_baud_value(uint32_t bps);
 
-/* ---- Units (PROTOCOL.md 4.1; exact) ---- */
+/* ---- Units (docs/protocol.md section 4.1; exact) ---- */
 #define XL430_TICKS_PER_REV     4096.0
 #define XL430_POSITION_CENTRE   2048 /* ticks at 0 rad */
 #define XL430_PI                3.14159265358979323846

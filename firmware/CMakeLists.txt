@@ -23,7 +23,7 @@ set(FW_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(FW_WARNINGS -Wall -Wextra -Werror -Wshadow -Wvla -Wmissing-prototypes)
 set(FW_FLAGS -Os -g -ffunction-sections -fdata-sections -fno-common)
 
-# The common/ modules the firmware uses (DESIGN.md section 2): every source of dxl, xl430,
+# The common/ modules the firmware uses (docs/design.md section 2): every source of dxl, xl430,
 # profile and bus (a module may span several files, e.g. dxl_decode.c), compiled per board
 # with the board's core flags and -Wconversion, as in the host build. The filament model is
 # not needed on the board.
@@ -87,7 +87,7 @@ function(fw_board name)
            ${common_args})
 endfunction()
 
-# Core flags (FIRMWARE.md section 5): an500 has the same core, FPU and ABI as OpenCR.
+# Core flags (docs/firmware.md section 3.1): an500 has the same core, FPU and ABI as OpenCR.
 set(ARCH_M7 -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard)
 set(ARCH_M3 -mcpu=cortex-m3 -mthumb -mfloat-abi=soft)
 set(ARCH_M0P -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft)

@@ -4,7 +4,7 @@
 #define CILIUM_FW_CONFIG_H
 
 /* Receive rings filled by the UART ISRs; powers of two. 4 KiB on the bus: a 256 B ring
- * overflowed once in 40 QEMU runs under a burst (FIRMWARE.md section 3). */
+ * overflowed once in 40 QEMU runs under a burst (docs/firmware.md section 4.3). */
 #define FW_BUS_RX_RING  4096u
 #define FW_LINK_RX_RING 1024u
 
@@ -17,7 +17,7 @@
 /* Longest line the firmware sends (STOPPED/COUNTERS with every counter is about 190). */
 #define FW_OUT_LINE_MAX 256u
 
-/* Defaults (changeable on the host link; see README "Firmware"). */
+/* Defaults (changeable on the host link; see docs/firmware.md section 5.2). */
 #define FW_DEFAULT_ID       1u
 #define FW_DEFAULT_BAUD     57600u
 #define FW_DEFAULT_DT_MS    10u   /* control period: 100 Hz */
@@ -27,7 +27,7 @@
 
 /* Margin added to the bus layer's timeout (which it computes from baud rate, packet sizes and
  * return delay). Under QEMU the "servo" is a host process behind a socket: 50 ms was enough on
- * a loaded host in FIRMWARE.md section 4, but one timeout was seen here with 50 ms while two
+ * a loaded host in docs/firmware.md section 4.2, but one timeout was seen here with 50 ms while two
  * sanitizer builds ran, so 100 ms. On the rig the servo is on a UART: the bus default, 3 ms. */
 #if defined(BOARD_OPENCR)
 #define FW_BUS_TIMEOUT_MS 3u

@@ -62,7 +62,7 @@ int cmd_ports_print(FILE *f, char *err, size_t errcap)
         if (ms >= 16)
             fprintf(f,
                     "  warning: %s: FTDI latency timer %d ms delays every reply; set it to 1 ms "
-                    "(README, Bus layer and ports)\n",
+                    "(docs/protocol.md section 5.3)\n",
                     name, ms);
     }
     sp_free_port_list(ports);

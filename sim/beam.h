@@ -1,4 +1,4 @@
-/* beam.h: the small-amplitude beam solver (MODEL.md section 3; the paper's Fig. 2): method of
+/* beam.h: the small-amplitude beam solver (docs/model.md section 3; the paper's Fig. 2): method of
  * lines for y_t = -(m(y_xx))_xx on x in [0, 1] with y(0) = 0, y_x(0) = A sin(2 pi t / T),
  * y_xx(1) = 0, y_xxx(1) = 0, integrated by CVODE (BDF, banded analytic Jacobian), plus its
  * observers (tip series, amplitude envelope, decay length, snapshots), the decay-length fit of

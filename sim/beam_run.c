@@ -867,7 +867,7 @@ int beam_run(const beam_params *p, const double *y0, beam_result *res, char *err
     if (beam_params_check(p, err, errlen))
         return -1;
     res->nx = p->grid;
-    /* Ill-posedness: the secant law's negative-stiffness band (MODEL.md section 1). */
+    /* Ill-posedness: the secant law's negative-stiffness band (docs/model.md section 1.7). */
     res->negative_band = fil_law_negative_band(&p->law, &res->band_lo, &res->band_hi);
     double l[2] = { NAN, NAN };
     int rc = run_one(p, y0, res, 1, l, err, errlen);

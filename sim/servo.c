@@ -501,7 +501,7 @@ static void group_read(servo_bus *b, const dxl_packet *p)
         return;
     }
     /* Fast: one combined packet; the first listed servo sends the header, each next one its
-     * block; it stops where a listed servo is missing (PROTOCOL.md 2.3). */
+     * block; it stops where a listed servo is missing (docs/protocol.md section 2.3). */
     if (n == 0 || list[0].slot.index != 0)
         return;
     size_t len;
@@ -570,7 +570,7 @@ static void handle_packet(servo_bus *b, const dxl_packet *p)
 }
 
 /* A rejected packet: a bad CRC addressed to a servo's primary ID gets a CRC Error reply, an
- * unknown instruction an Instruction Error (PROTOCOL.md 8.2). */
+ * unknown instruction an Instruction Error (docs/protocol.md section 8.2). */
 static void handle_reject(servo_bus *b, const dxl_event *ev)
 {
     b->stats.rejects++;

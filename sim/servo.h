@@ -21,7 +21,8 @@
  *   at the output shaft; time in us at the API, 1 ms plant tick.
  * - Not thread-safe: one caller at a time.
  *
- * Behaviour (PROTOCOL.md 2-4; choices where the manual is silent are marked [choice]):
+ * Behaviour (docs/protocol.md sections 2-4; choices where the manual is silent are marked
+ * [choice]):
  * - Instructions: PING (also broadcast: every servo answers, in ascending ID order), READ,
  *   WRITE, REG_WRITE + ACTION, FACTORY_RESET (0xFF/0x01/0x02; broadcast 0xFF ignored), REBOOT,
  *   CLEAR (multi-turn), CONTROL_TABLE_BACKUP (store/restore), SYNC_READ/WRITE, FAST_SYNC_READ,
@@ -43,7 +44,7 @@
  *   integrated exactly over each tick; external load torque; temperature rise; overload
  *   detection. "Ideal plant" option: the shaft follows the profile trajectory exactly.
  *
- * Choices where the manual is silent (PROTOCOL.md 9), all in one place:
+ * Choices where the manual is silent (docs/protocol.md section 9), all in one place:
  * - malformed params: Data Length Error; bad FACTORY_RESET option: Data Range Error; bad CLEAR /
  *   BACKUP option or magic: Instruction Error; reserved bytes inside a READ span read as 0;
  * - Status Return Level 0 also mutes Sync/Bulk (and Fast) read replies;
@@ -94,7 +95,7 @@ typedef struct {
     int ideal;              /* 1: Present Position = Position Trajectory exactly (lockstep tests) */
 } servo_plant;
 
-/* Fault injection (each selectable; PROTOCOL.md 8.6). */
+/* Fault injection (each selectable; docs/protocol.md section 8.6). */
 typedef enum {
     SERVO_FAULT_DROP = 0,   /* arg N (1): drop every Nth reply */
     SERVO_FAULT_CORRUPT,    /* arg K (8, the ERR byte): flip bit 0 of byte K of every reply */

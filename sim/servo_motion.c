@@ -1,5 +1,5 @@
 /* servo_motion.c: the virtual XL430's control-table side effects, motion profiles, controllers
- * and motor plant (see servo.h, PROTOCOL.md 3.3 and 4). */
+ * and motor plant (see servo.h, docs/protocol.md sections 3.3 and 4). */
 #include "servo_priv.h"
 
 #include <math.h>
@@ -33,7 +33,8 @@ static uint32_t get_u(const servo_unit *u, uint16_t addr, unsigned size)
     return xl430_get(u->table, addr, size);
 }
 
-/* Homing offset in effect (position mode ignores offsets beyond +-1024, PROTOCOL.md 3.3). */
+/* Homing offset in effect (position mode ignores offsets beyond +-1024,
+ * docs/protocol.md section 3.3). */
 static double offset_of(const servo_unit *u)
 {
     int32_t off = get_s(u, XL430_ADDR_HOMING_OFFSET, 4);
@@ -97,7 +98,7 @@ static void add_seg(servo_unit *u, double dur, double a, double *p, double *v)
 }
 
 /* Velocity-based move from (p, v) to goal g with cruise speed vm and acceleration a (both > 0),
- * ending at rest (PROTOCOL.md 4.2); velocity carries over ("velocity override"). */
+ * ending at rest (docs/protocol.md section 4.2); velocity carries over ("velocity override"). */
 static void plan_velocity_based(servo_unit *u, double p, double v, double g, double vm, double a)
 {
     for (int pass = 0; pass < 2; pass++) {
@@ -137,7 +138,8 @@ static void plan_velocity_based(servo_unit *u, double p, double v, double g, dou
     }
 }
 
-/* A new goal: plan the trajectory from the present trajectory state (PROTOCOL.md 4.2). */
+/* A new goal: plan the trajectory from the present trajectory state
+ * (docs/protocol.md section 4.2). */
 static void plan_profile(const servo_bus *b, servo_unit *u)
 {
     double g = (double)get_s(u, XL430_ADDR_GOAL_POSITION, 4) - offset_of(u);
@@ -393,8 +395,8 @@ void servo_unit_publish(const servo_bus *b, servo_unit *u)
               (uint32_t)clampd(floor(u->temp_c + 0.5), 0, 255));
     uint64_t ms = (b->now_us - u->boot_at_us) / 1000u;
     xl430_set(u->table, XL430_ADDR_REALTIME_TICK, 2, (uint32_t)(ms % 32768u));
-    /* Moving and Moving Status (PROTOCOL.md 3.3). In-position window: Moving Threshold taken in
-     * pulses [choice]; following error: |trajectory - present| > 256 pulses [choice]. */
+    /* Moving and Moving Status (docs/protocol.md section 3.3). In-position window: Moving Threshold
+     * taken in pulses [choice]; following error: |trajectory - present| > 256 pulses [choice]. */
     double vel_units = fabs(u->vel) * 64.0;
     double thr = (double)get_u(u, XL430_ADDR_MOVING_THRESHOLD, 4);
     int moving = vel_units > thr || u->profile_running;
@@ -430,7 +432,7 @@ static double control(servo_unit *u)
         return kvp * ev + kvi * u->integ;
     }
     /* Position modes: PID on the trajectory plus velocity/acceleration feedforward (pulses,
-     * pulses/ms, pulses/ms^2; PROTOCOL.md 4.3). */
+     * pulses/ms, pulses/ms^2; docs/protocol.md section 4.3). */
     double kpp = get_u(u, XL430_ADDR_POSITION_P_GAIN, 2) / 128.0;
     double kpi = get_u(u, XL430_ADDR_POSITION_I_GAIN, 2) / 65536.0;
     double kpd = get_u(u, XL430_ADDR_POSITION_D_GAIN, 2) / 16.0;

@@ -1,4 +1,4 @@
-/* fw_app.c: the application's state machine (see fw.h and the README's "Firmware" section).
+/* fw_app.c: the application's state machine (see fw.h and docs/firmware.md section 5).
  *
  * States: IDLE (parameters may change) -> BRINGUP (attempts spaced by FW_BRINGUP_RETRY_MS)
  * -> RUN (one cycle every dt_ms: goal write, state read, telemetry) -> STOPPING (ramp from

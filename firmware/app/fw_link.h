@@ -1,7 +1,7 @@
 /* fw_link.h: the host link's line layer: assembles received bytes into lines (LF ends a
  * line, CR is ignored, a line longer than FW_LINE_MAX is dropped whole and reported) and
  * sends whole lines. The protocol on top (commands, telemetry) is in fw_app.c and the
- * README's "Firmware" section. Main loop only. */
+ * docs/firmware.md section 5. Main loop only. */
 #ifndef CILIUM_FW_LINK_H
 #define CILIUM_FW_LINK_H
 

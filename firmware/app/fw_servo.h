@@ -6,7 +6,7 @@
  * malloc). Every call blocks for at most one bus transaction per step (timeout from
  * fw_config.h, retries by the bus layer) and returns the bus layer's error unchanged. Units:
  * positions in ticks (0..4095, 2048 = 0 rad), velocity in 0.229 rpm units, load in 0.1 %
- * (control table units, PROTOCOL.md 3.2). Main loop only. */
+ * (control table units, docs/protocol.md section 3.2). Main loop only. */
 #ifndef CILIUM_FW_SERVO_H
 #define CILIUM_FW_SERVO_H
 

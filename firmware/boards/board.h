@@ -4,7 +4,7 @@
  *
  * Two serial channels:
  *  - the Dynamixel bus (half duplex on real hardware: direction pin, bus power switch);
- *  - the host link (full duplex, ASCII lines; see README "Firmware").
+ *  - the host link (full duplex, ASCII lines; see docs/firmware.md section 5).
  * Receive is interrupt driven: the RX ISR only moves bytes from the UART into a static
  * ring buffer (sizes in fw_config.h) and counts overruns; everything else runs in the main
  * loop. Transmit is polled: board_bus_write() switches the bus to transmit, sends, waits
@@ -12,7 +12,7 @@
  * the servo's reply (after its Return Delay Time) is never talked over.
  *
  * Time: a 1 kHz SysTick; board_millis() wraps after 49 days. Under QEMU SysTicks are
- * dropped when the host is loaded (FIRMWARE.md section 4), so guest time runs slower than
+ * dropped when the host is loaded (docs/firmware.md section 4.2), so guest time runs slower than
  * wall time but never faster.
  *
  * No function here may be called from an ISR except board_millis(). Buffers passed in are

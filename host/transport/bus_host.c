@@ -198,7 +198,7 @@ static bus_host *warn_latency(bus_host *h)
         size_t n = strlen(h->note);
         snprintf(h->note + n, sizeof h->note - n,
                  "%sFTDI latency timer is %d ms: every reply waits up to that long; set it to 1 "
-                 "ms (README, Bus layer and ports)",
+                 "ms (docs/protocol.md section 5.3)",
                  n ? "; " : "", h->latency_ms);
     }
     return h;
@@ -256,7 +256,7 @@ static bus_host *open_any(const char *path, uint32_t baud, char *err, size_t err
         return NULL;
     }
 
-    /* Pseudo-terminals: libserialport cannot open them (PROTOCOL.md 5.4). */
+    /* Pseudo-terminals: libserialport cannot open them (docs/protocol.md section 5.4). */
     char real[PATH_MAX];
     resolve(path, real, sizeof real);
     if (!strncmp(real, "/dev/pts/", 9)) {

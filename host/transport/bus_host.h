@@ -6,9 +6,10 @@
  *   fd          a pair of descriptors, e.g. pipes to `cilium mock --stdio`, or "-" for this
  *               process's stdin and stdout
  * bus_host_open() picks one for a path: "-" is stdin/stdout; "unix:PATH" is a socket client;
- * /dev/pts/N or a symlink to it is termios (libserialport cannot open a pty, PROTOCOL.md 5.4);
- * anything else tries libserialport and falls back to termios, keeping libserialport's reason in
- * the note; the note also warns when an FTDI latency timer is 16 ms or more.
+ * /dev/pts/N or a symlink to it is termios (libserialport cannot open a pty,
+ * docs/protocol.md section 5.4); anything else tries libserialport and falls back to termios,
+ * keeping libserialport's reason in the note; the note also warns when an FTDI latency timer is 16
+ * ms or more.
  *
  * Contract: a bus_host is allocated by an open function and freed by bus_host_close(); its
  * `transport` is ready for bus_init() and stays valid until the close. Errors are returned as

@@ -1,8 +1,8 @@
 /* Transactions of common/bus over an in-memory pipe transport with a virtual clock, against
  * a scripted responder built from the dxl codec's device-side parsers and status builders.
- * Independent truths: the e-manual's packet bytes (PROTOCOL.md 1.5) for what the bus sends
- * and for two literal replies; the responder's own memory for what reads return; the
- * timeout formula worked by hand; the virtual clock for where each deadline falls. */
+ * Independent truths: the e-manual's packet bytes (docs/protocol.md section 1.5) for what the bus
+ * sends and for two literal replies; the responder's own memory for what reads return; the timeout
+ * formula worked by hand; the virtual clock for where each deadline falls. */
 #include "bus.h"
 #include "dxl.h"
 #include "test.h"
@@ -356,7 +356,7 @@ static int sent_is(const uint8_t *want, size_t n)
 
 /* ---- Tests ---- */
 
-/* What goes out: the e-manual's packets (PROTOCOL.md 1.5), byte for byte. */
+/* What goes out: the e-manual's packets (docs/protocol.md section 1.5), byte for byte. */
 static void test_packets_out(void)
 {
     reset();

@@ -1,9 +1,10 @@
 /* The bus end to end against the virtual XL430 (sim/servo) on a virtual clock, through the
  * host's virtual-clock transport (host/transport/bus_virtual: the bus's bytes reach servo_bus_rx()
  * after their time on the wire, the servo's come back when servo_bus_tx() says they are due).
- * Independent truths: the e-manual's factory values of the control table (PROTOCOL.md 3), values
- * written and read back through the model's own API, and the model's reply timing (Return Delay
- * Time plus 10 bit times a byte) against the bus's timeout formula with no margin and no latency.
+ * Independent truths: the e-manual's factory values of the control table
+ * (docs/protocol.md section 3), values written and read back through the model's own API, and the
+ * model's reply timing (Return Delay Time plus 10 bit times a byte) against the bus's timeout
+ * formula with no margin and no latency.
  */
 #include "bus.h"
 #include "bus_virtual.h"

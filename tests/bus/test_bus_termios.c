@@ -152,7 +152,8 @@ int main(void)
     bus_host_close(h);
     unlink(link_path);
 
-    /* libserialport itself cannot open a pty (PROTOCOL.md 5.4); the error names the path. */
+    /* libserialport itself cannot open a pty (docs/protocol.md section 5.4); the error names the
+     * path. */
     h = bus_host_open_serialport(slave_path, 57600, err, sizeof err);
     CHECK(h == NULL);
     CHECK(strstr(err, slave_path) != NULL);

@@ -2,8 +2,8 @@
  * by what the mock's controller and plant predict.
  *
  * Independent truth: the analytic frequency response of the mock's documented loop (sim/servo.h,
- * PROTOCOL.md 4.3), not a run of it. With Profile Velocity 0 (--servo-profile step) the
- * trajectory is the goal itself, so the loop is: PD in pulses and pulses/ms,
+ * docs/protocol.md section 4.3), not a run of it. With Profile Velocity 0 (--servo-profile step)
+ * the trajectory is the goal itself, so the loop is: PD in pulses and pulses/ms,
  *     pwm = KPP (g - p) - KPD v,   KPP = reg84/128, KPD = reg80/16,
  * into the first-order motor  T v' = (w_nl / 885) pwm - v  (T the mechanical time constant,
  * w_nl the no-load speed in pulses/ms), p' = v; so

@@ -272,8 +272,8 @@ static size_t stuff_ref(const uint8_t *in, size_t n, uint8_t *out)
 
 static void test_stuffing(void)
 {
-    /* PROTOCOL.md 1.6: data FF FF FD -> FF FF FD FD, FF FF FD FD -> FF FF FD FD FD; and the
-     * value 0xFDFFFF00 written to Goal Position. */
+    /* docs/protocol.md section 1.6: data FF FF FD -> FF FF FD FD, FF FF FD FD -> FF FF FD FD FD;
+     * and the value 0xFDFFFF00 written to Goal Position. */
     uint8_t out[64];
     size_t n;
     const uint8_t a[3] = { 0xFF, 0xFF, 0xFD }, a_s[4] = { 0xFF, 0xFF, 0xFD, 0xFD };

@@ -1,12 +1,12 @@
 /* Published bytes: the CRC-16/BUYPASS check value and every example packet of the ROBOTIS
  * e-manual's Protocol 2.0 page (emanual.robotis.com/docs/en/dxl/protocol2, cross-checked with
- * the table of PROTOCOL.md 1.5), in both directions: the builders reproduce them byte for byte,
- * and the decoder and the parsers read them back into the example's fields.
+ * the table of docs/protocol.md section 1.5), in both directions: the builders reproduce them byte
+ * for byte, and the decoder and the parsers read them back into the example's fields.
  *
  * Two of the manual's CRCs are wrong; the tests hold the correct ones:
  * - Fast Bulk Read instruction: the manual repeats the Fast Sync Read CRC 20 F2; the CRC of its
- *   bytes is 0x2DDA, sent DA 2D (PROTOCOL.md 2.3 writes "2D DA": the value's bytes high first,
- *   not wire order).
+ *   bytes is 0x2DDA, sent DA 2D (docs/protocol.md section 2.3 writes "2D DA": the value's bytes
+ *   high first, not wire order).
  * - Control Table Backup, restore (option 0x02): the manual shows 92 F5; the CRC is 0xF59E,
  *   sent 9E F5 (store, 16 F5, is right). Both recomputed with an independent bitwise CRC. */
 #include "dxl.h"
@@ -30,7 +30,7 @@ static void test_crc(void)
     CHECK_EQ(dxl_crc16(s, 9), 0xFEE8);
     for (size_t k = 0; k <= 9; k++)
         CHECK_EQ(dxl_crc16_update(dxl_crc16(s, k), s + k, 9 - k), 0xFEE8);
-    /* Bitwise form of PROTOCOL.md 1.5 on every single byte and on a longer string. */
+    /* Bitwise form of docs/protocol.md section 1.5 on every single byte and on a longer string. */
     int bad = 0;
     for (unsigned v = 0; v < 256; v++) {
         uint16_t c = (uint16_t)(v << 8);
@@ -357,7 +357,8 @@ static void test_parse_fast_replies(void)
 /* Little-endian fields against their definition (low byte first, two's complement). */
 static void test_fields(void)
 {
-    const uint8_t b[4] = { 0x00, 0xFF, 0xFF, 0xFD }; /* 0xFDFFFF00 of PROTOCOL.md 1.6 */
+    /* 0xFDFFFF00 of docs/protocol.md section 1.6 */
+    const uint8_t b[4] = { 0x00, 0xFF, 0xFF, 0xFD };
     CHECK_EQ(dxl_get_u16(b), 0xFF00);
     CHECK_EQ(dxl_get_u32(b), 0xFDFFFF00u);
     CHECK_EQ(dxl_get_s32(b), -33554688);

@@ -890,7 +890,7 @@ def sc_mock_late(c, link, ctx):
     check_stream_only(c, recs, ctx, n_expected=15)
     gaps = [b["k"] - a["k"] for a, b in zip(recs, recs[1:])]
     # 80 ms of wall time per cycle; guest time runs slower than wall time when the host is
-    # loaded (0.72..1 in FIRMWARE.md 4), so only "at least one slot skipped" is certain.
+    # loaded (0.72..1 in docs/firmware.md section 4.2), so only "at least one slot skipped" is certain.
     c.check(all(g >= 2 for g in gaps), f"every cycle overran its slot: gaps {gaps}")
     sv = kv(stopped)
     c.check(int(sv.get("late", 0)) == recs[-1]["k"] + 1 - len(recs), f"late slots counted: {sv}")
@@ -1003,7 +1003,7 @@ def main():
                 print(f"SKIP: cilium tool not built ({a.cilium})")
                 return SKIP
             args = [x for x in bus.split(":")[1:] if x]
-            # No inter-byte timeout: QEMU has no line timing (see README "Mock XL430");
+            # No inter-byte timeout: QEMU has no line timing (see docs/protocol.md section 8.3);
             # the traffic log is what the servo saw.
             ctx.mock_log = os.path.join(tmp, "traffic.log")
             args += ["--byte-gap-ms", "0", "--log", ctx.mock_log]

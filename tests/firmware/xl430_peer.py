@@ -1,5 +1,5 @@
 """xl430_peer.py: a minimal XL430-W250 on the bus side of the QEMU tests, written from the
-e-manual (PROTOCOL.md sections 1-3) independently of the C codec, so the firmware's packets are
+e-manual (docs/protocol.md sections 1-3) independently of the C codec, so the firmware's packets are
 checked by a second implementation: CRC-16/BUYPASS and byte stuffing (tests/pylib/dxlwire.py),
 PING/READ/WRITE, a 662-byte
 control table with the write rules the firmware's bring-up meets (EEPROM locked while torque is

@@ -1,5 +1,5 @@
 /* test_fil_dense.c: the O(N) recursion of fil_solve against a dense O(N^3) assembly written
- * straight from MODEL.md section 1 (positions, link forces and torques about each joint,
+ * straight from docs/model.md section 1 (positions, link forces and torques about each joint,
  * residual of every joint balance, Gaussian elimination with partial pivoting), on random
  * states, link lengths, drag coefficients, laws and joint modes (locked joints with their
  * constraint moments as unknowns instead of their rates). Also the reactions and D. */
@@ -17,7 +17,7 @@ static double urand(double a, double b)
     return a + (b - a) * ((double)rand() / (double)RAND_MAX);
 }
 
-/* Everything from MODEL.md: given all joint rates, the residuals
+/* Everything from docs/model.md section 1: given all joint rates, the residuals
  * r_i = sum_{k>i} tau_k(x_{i+1}) - m_i, the total force and torque about x_0, and D. */
 typedef struct {
     size_t N;
@@ -244,8 +244,8 @@ static void one_case(int trial, int law_kind, int limits)
     /* power balance, pointwise: M_act dtheta0 = D + sum m dalpha */
     err = fmax(err, fabs(out.M_act * dth0 - out.D - out.P_el) / fmax(1e-3, D));
     /* The approximate Newton solve: (M + gamma D) x = M b on the free joints, with M = -T
-     * (T_ij the torque at joint i of unit rate j, base at rest) straight from MODEL.md and D
-     * the clamped incremental stiffness of the law (and penalty). */
+     * (T_ij the torque at joint i of unit rate j, base at rest) straight from
+     * docs/model.md section 1 and D the clamped incremental stiffness of the law (and penalty). */
     {
         static double T[NMAX * NMAX], bb[NMAX], xx[NMAX], nw[NMAX * 24], col[NMAX];
         double gamma = urand(0.0, 5.0), zero[NMAX] = { 0 }, F2[2], T2, D2;

@@ -1,6 +1,6 @@
 /* test_small_amplitude.c: at small amplitude (A = 1e-3, uniform E) the N-link solution
  * converges, as N grows, to the analytic periodic solution of the linear beam y_t = -E y_xxxx
- * (MODEL.md section 3): y = Re[Y(x) e^{it}], Y'''' = -(i/E) Y, Y(0) = 0, Y'(0) = -iA (y_x(0,t)
+ * (docs/model.md section 3): y = Re[Y(x) e^{it}], Y'''' = -(i/E) Y, Y(0) = 0, Y'(0) = -iA (y_x(0,t)
  * = A sin t), Y''(1) = Y'''(1) = 0, a 4x4 complex system. The run starts from the analytic
  * shape at t = 0 and is compared over its third period; the observed order is printed.
  * It is 1, not 2: the basal link is rigid at the prescribed angle, so the discrete model

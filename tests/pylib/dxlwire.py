@@ -1,6 +1,6 @@
 """dxlwire.py: the Protocol 2.0 wire primitives of the Python test peers and clients
 (tests/firmware/xl430_peer.py, tests/servo/test_mock_pty.py), written from the e-manual
-(PROTOCOL.md section 1) and sharing nothing with the C codec, so the C side is checked by a
+(docs/protocol.md section 1) and sharing nothing with the C codec, so the C side is checked by a
 second implementation: CRC-16/BUYPASS (polynomial 0x8005, initial value 0, no reflection) and
 the byte stuffing of FF FF FD in a packet's body. Standard library only."""
 

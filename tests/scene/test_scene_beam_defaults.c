@@ -1,9 +1,9 @@
-/* A beam scene that omits a key gets the beam solver's documented default (README "Beam
- * solver", beam_params_default), not the links scene's: through scene_parse, a scene
- * {"model": "beam"} must give the same beam_params as beam_params_default (A = 0.1, E = 1e-4,
- * 20 periods, periodic_tol 1e-8, outputs tip/envelope/decay_length); also with the model set
- * by --set; and a links scene keeps the links defaults. A --set that replaces a whole object
- * keeps the defaults of the keys it leaves out (eps = 0.1 of the tanh laws), as the file would. */
+/* A beam scene that omits a key gets the beam solver's documented default
+ * (docs/scenes.md section "Keys"; beam_params_default), not the links scene's: through scene_parse,
+ * a scene {"model": "beam"} must give the same beam_params as beam_params_default (A = 0.1, E =
+ * 1e-4, 20 periods, periodic_tol 1e-8, outputs tip/envelope/decay_length); also with the model set
+ * by --set; and a links scene keeps the links defaults. A --set that replaces a whole object keeps
+ * the defaults of the keys it leaves out (eps = 0.1 of the tanh laws), as the file would. */
 #include "beam.h"
 #include "scene.h"
 #include "test.h"

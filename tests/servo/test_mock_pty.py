@@ -3,7 +3,7 @@
 
 The client here shares nothing with the C codec: its own CRC-16/BUYPASS (checked against the
 e-manual's ping vector) and byte stuffing (tests/pylib/dxlwire.py, shared with the firmware
-tests' Python servo) and status parsing, written from PROTOCOL.md 1. Standard
+tests' Python servo) and status parsing, written from docs/protocol.md section 1. Standard
 library only. Usage: test_mock_pty.py PATH/TO/cilium. Prints "N passed, N failed".
 """
 import os
@@ -55,7 +55,7 @@ class Port:
         self.buf = b""
 
     def set_baud(self, speed):
-        # The DynamixelSDK's settings (PROTOCOL.md 5.1): raw, 8N1, CLOCAL|CREAD.
+        # The DynamixelSDK's settings (docs/protocol.md section 5.1): raw, 8N1, CLOCAL|CREAD.
         t = termios.tcgetattr(self.fd)
         t[0] = termios.IGNPAR
         t[1] = 0

@@ -1,8 +1,9 @@
 /* test_servo_motion.c: the virtual XL430's motion on the virtual clock. Profiles against the
- * closed forms of PROTOCOL.md 4.2 (velocity-based trapezoid, triangle, rectangle, step; time-
- * based), the plant's steady states against the linear motor line solved by hand (no-load
- * error, load error KPP e = 885 tau/tau_stall, PWM-mode speed), the ideal plant, velocity mode,
- * and the control-table side effects (mode change, watchdog, overload shutdown, fold, reverse). */
+ * closed forms of docs/protocol.md section 4.2 (velocity-based trapezoid, triangle, rectangle,
+ * step; time- based), the plant's steady states against the linear motor line solved by hand
+ * (no-load error, load error KPP e = 885 tau/tau_stall, PWM-mode speed), the ideal plant, velocity
+ * mode, and the control-table side effects (mode change, watchdog, overload shutdown, fold,
+ * reverse). */
 #include "servo.h"
 #include "test.h"
 
@@ -36,8 +37,8 @@ static servo_unit *setup(int ideal)
     return u;
 }
 
-/* Closed-form trapezoid/triangle from rest (PROTOCOL.md 4.2), distance D > 0, vm pulse/ms,
- * a pulse/ms^2: position at t ms. */
+/* Closed-form trapezoid/triangle from rest (docs/protocol.md section 4.2), distance D > 0, vm
+ * pulse/ms, a pulse/ms^2: position at t ms. */
 static double trap_pos(double D, double vm, double a, double t)
 {
     double t1 = vm / a;

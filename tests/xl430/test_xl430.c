@@ -1,6 +1,6 @@
 /* test_xl430.c: the control table against the ROBOTIS e-manual's XL430-W250 page
  * (emanual.robotis.com/docs/en/dxl/x/xl430-w250, transcribed here by hand), the write rules of
- * PROTOCOL.md 3.4, get/set, and round trips of the unit conversions. */
+ * docs/protocol.md section 3.4, get/set, and round trips of the unit conversions. */
 #include "test.h"
 #include "xl430.h"
 
@@ -113,7 +113,7 @@ static void test_against_manual(void)
     CHECK_EQ(xl430_item_at(112)->max, 32767);
 }
 
-/* Rows tile 0..661; the reserved gaps are exactly PROTOCOL.md 3.2's list. */
+/* Rows tile 0..661; the reserved gaps are exactly docs/protocol.md section 3.2's list. */
 static void test_tiling_and_gaps(void)
 {
     static const int gaps[][2] = { { 14, 19 },   { 28, 30 },   { 38, 43 },  { 56, 59 }, { 61, 62 },
@@ -342,7 +342,7 @@ static void test_units(void)
     CHECK_EQ(xl430_v_to_voltage(11.1), 111);
     CHECK_EQ(xl430_return_delay_us(250), 500);
     CHECK_EQ(xl430_return_delay_us(254), 508);
-    /* Baud table (PROTOCOL.md 3.3). */
+    /* Baud table (docs/protocol.md section 3.3). */
     static const uint32_t bps[8] = { 9600,    57600,   115200,  1000000,
                                      2000000, 3000000, 4000000, 4500000 };
     for (uint8_t i = 0; i < 8; i++) {

@@ -32,7 +32,7 @@ SECTIONS
     } > RAM AT> FLASH
 
     /* .bss is NOLOAD in RAM only: otherwise QEMU's ELF loader zero-fills a .bss image in
-     * flash and logs "Invalid write" (FIRMWARE.md section 6.7). */
+     * flash and logs "Invalid write" (docs/firmware.md section 4.4). */
     .bss (NOLOAD) : ALIGN(4)
     {
         _sbss = .;
