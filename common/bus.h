@@ -3,7 +3,8 @@
  * sync write, sync read, fast sync read, bulk read, reboot, factory reset), with timeouts
  * computed from the line's timing, retries, resynchronisation and a precise reason for every
  * failure.
- * Shared by the host tool (transports in host/transport/bus_host.h) and the firmware (its UART driver).
+ * Shared by the host tool (transports in host/transport/bus_host.h) and the firmware (its UART
+ * driver).
  *
  * Contract:
  * - Freestanding: no I/O of its own, no allocation, no globals, nothing printed. All state is
