@@ -153,44 +153,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
 #ifndef CILIUM_LIBFUZZER
 /* Replay: each argument is an input file or a directory of them. */
-#include <dirent.h>
-
-static int replay_file(const char *path)
-{
-    static uint8_t in[1 << 20];
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        fprintf(stderr, "fuzz_dxl_decoder: cannot open %s\n", path);
-        return 1;
-    }
-    size_t n = fread(in, 1, sizeof in, f);
-    fclose(f);
-    LLVMFuzzerTestOneInput(in, n);
-    return 0;
-}
+#include "fuzz_replay.h"
 
 int main(int argc, char **argv)
 {
-    int files = 0, errors = 0;
-    for (int i = 1; i < argc; i++) {
-        DIR *dir = opendir(argv[i]);
-        if (!dir) {
-            errors += replay_file(argv[i]);
-            files++;
-            continue;
-        }
-        struct dirent *e;
-        while ((e = readdir(dir))) {
-            char path[4096];
-            if (e->d_name[0] == '.')
-                continue;
-            snprintf(path, sizeof path, "%s/%s", argv[i], e->d_name);
-            errors += replay_file(path);
-            files++;
-        }
-        closedir(dir);
-    }
-    printf("fuzz_dxl_decoder: %d inputs replayed, %d unreadable\n", files, errors);
-    return errors || files == 0;
+    return fuzz_replay_main("fuzz_dxl_decoder", argc, argv);
 }
 #endif

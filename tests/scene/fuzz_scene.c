@@ -9,7 +9,6 @@
 #include "beam.h"
 #include "scene.h"
 
-#include <dirent.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -61,39 +60,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 }
 
 #ifndef CILIUM_LIBFUZZER
-static void run_file(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return;
-    static uint8_t in[1 << 16];
-    size_t n = fread(in, 1, sizeof in, f);
-    fclose(f);
-    LLVMFuzzerTestOneInput(in, n);
-}
+/* Replay: each argument is an input file or a directory of them. */
+#include "fuzz_replay.h"
 
 int main(int argc, char **argv)
 {
-    int count = 0;
-    for (int i = 1; i < argc; i++) {
-        DIR *dir = opendir(argv[i]);
-        if (!dir) {
-            run_file(argv[i]);
-            count++;
-            continue;
-        }
-        struct dirent *e;
-        while ((e = readdir(dir))) {
-            if (e->d_name[0] == '.')
-                continue;
-            char p[4096];
-            snprintf(p, sizeof p, "%s/%s", argv[i], e->d_name);
-            run_file(p);
-            count++;
-        }
-        closedir(dir);
-    }
-    printf("%d inputs replayed\n", count);
-    return count > 0 ? 0 : 1;
+    return fuzz_replay_main("fuzz_scene", argc, argv);
 }
 #endif
