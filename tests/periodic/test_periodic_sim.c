@@ -9,6 +9,7 @@
  *   reason in summary.json and no metrics. */
 #include "beam.h"
 #include "cmd_sim.h"
+#include "cmd_sim_test.h"
 #include "test.h"
 
 #include <cjson/cJSON.h>
@@ -33,51 +34,17 @@ static const char beam_scene[] =
 
 static void write_file(const char *name, const char *text)
 {
-    char p[512];
-    snprintf(p, sizeof p, "%s/%s", dir, name);
-    FILE *f = fopen(p, "w");
-    CHECK(f != NULL);
-    if (!f)
-        return;
-    fputs(text, f);
-    fclose(f);
+    cst_write_file(dir, name, text);
 }
 
 static int run(const char *scene, const char *set1, const char *set2, const char *out)
 {
-    char sp[512], op[512];
-    snprintf(sp, sizeof sp, "%s/%s", dir, scene);
-    snprintf(op, sizeof op, "%s/%s", dir, out);
-    char *argv[10];
-    int argc = 0;
-    argv[argc++] = "sim";
-    argv[argc++] = sp;
-    argv[argc++] = "--out";
-    argv[argc++] = op;
-    if (set1) {
-        argv[argc++] = "--set";
-        argv[argc++] = (char *)set1;
-    }
-    if (set2) {
-        argv[argc++] = "--set";
-        argv[argc++] = (char *)set2;
-    }
-    argv[argc] = NULL;
-    return cmd_sim(argc, argv);
+    return cst_run(dir, scene, set1, set2, out);
 }
 
 static cJSON *summary(const char *out)
 {
-    char p[512];
-    snprintf(p, sizeof p, "%s/%s/summary.json", dir, out);
-    FILE *f = fopen(p, "r");
-    if (!f)
-        return NULL;
-    static char buf[1 << 20];
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    buf[n] = 0;
-    fclose(f);
-    return cJSON_Parse(buf);
+    return cst_summary(dir, out);
 }
 
 static double num(const cJSON *js, const char *a, const char *b)
