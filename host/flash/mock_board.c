@@ -6,6 +6,7 @@
  * the region is written to --dump and the counters to stderr. */
 /* posix_openpt, ptsname (XSI) */
 #define _XOPEN_SOURCE 600
+#include "bus_serve.h"
 #include "cmd_flash.h"
 
 #include "ocr_boot.h"
@@ -110,18 +111,6 @@ static void pty_close(pty_end *p)
         unlink(p->link);
 }
 
-static void log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n)
-{
-    if (!log || !n)
-        return;
-    fprintf(log, "%.6f %s %zu:", (double)t_us * 1e-6, dir, n);
-    for (size_t i = 0; i < n; i++)
-        fprintf(log, " %02X", p[i]);
-    fputc('\n', log);
-}
-
-static ocr_boot the_board; /* 800 KiB: one per process */
-
 static int load_image(ocr_boot *b, const char *path)
 {
     FILE *f = fopen(path, "rb");
@@ -152,7 +141,7 @@ static int serve(ocr_boot *b, const char *link, uint32_t back_ms, FILE *log)
         uint8_t out[OCR_BOOT_OUT_CAP];
         size_t n = ocr_boot_tx(b, now, out, sizeof out);
         if (n) {
-            log_bytes(log, now, "tx", out, n);
+            bus_serve_log_bytes(log, now, "tx", out, n);
             ssize_t w = write(p.master, out, n);
             (void)w; /* a full pty or no reader: the bytes are lost, as on a stalled USB */
         }
@@ -198,7 +187,7 @@ static int serve(ocr_boot *b, const char *link, uint32_t back_ms, FILE *log)
         ssize_t got = read(p.master, in, sizeof in);
         if (got > 0) {
             now = mono_us() - t0;
-            log_bytes(log, now, "rx", in, (size_t)got);
+            bus_serve_log_bytes(log, now, "rx", in, (size_t)got);
             ocr_boot_rx(b, in, (size_t)got, now);
         }
     }
@@ -293,10 +282,16 @@ int flash_mock_board(int argc, char **argv)
         fprintf(stderr, "cilium mock: unexpected argument '%s'\n", argv[optind]);
         return 2;
     }
-    ocr_boot *b = &the_board;
+    ocr_boot *b = malloc(sizeof *b); /* 800 KiB of flash and buffers: on the heap */
+    if (!b) {
+        fprintf(stderr, "cilium mock: out of memory\n");
+        return 1;
+    }
     ocr_boot_init(b, &faults);
-    if (image && load_image(b, image) != 0)
+    if (image && load_image(b, image) != 0) {
+        free(b);
         return 2;
+    }
     if (!faults.app)
         ocr_boot_reset(b, iwdg, sw2);
     b->faults = faults; /* the reset spends the one-shot faults; this run keeps them */
@@ -305,6 +300,7 @@ int flash_mock_board(int argc, char **argv)
         log = strcmp(log_path, "-") ? fopen(log_path, "w") : stderr;
         if (!log) {
             fprintf(stderr, "cilium mock: --log %s: %s\n", log_path, strerror(errno));
+            free(b);
             return 2;
         }
         setvbuf(log, NULL, _IOLBF, 0);
@@ -336,5 +332,6 @@ int flash_mock_board(int argc, char **argv)
     }
     if (log && log != stderr)
         fclose(log);
+    free(b);
     return rc;
 }

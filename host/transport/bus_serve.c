@@ -43,7 +43,7 @@ void bus_serve_init(bus_serve *s, servo_bus *b, int rfd, int wfd)
     s->out_wait_us = 1000;
 }
 
-static void log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n)
+void bus_serve_log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n)
 {
     if (!log || !n)
         return;
@@ -83,7 +83,7 @@ bus_serve_event bus_serve_step(bus_serve *s)
     int pending = servo_bus_pending(s->b);
     uint64_t next = servo_bus_next_tx_us(s->b);
     unlock(s);
-    log_bytes(s->log, now, "tx", s->out + s->out_len, got);
+    bus_serve_log_bytes(s->log, now, "tx", s->out + s->out_len, got);
     s->out_len += got;
     bus_serve_event ev = flush_out(s);
     if (ev != BUS_SERVE_OK)
@@ -129,7 +129,7 @@ bus_serve_event bus_serve_step(bus_serve *s)
         uint32_t baud = 0;
         if (s->is_pty && bus_host_tty_baud(s->rfd, &baud) != 0)
             baud = 0;
-        log_bytes(s->log, now, "rx", in, (size_t)n);
+        bus_serve_log_bytes(s->log, now, "rx", in, (size_t)n);
         lock(s);
         if (s->is_pty)
             servo_bus_set_client_baud(s->b, baud);

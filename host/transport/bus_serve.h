@@ -64,4 +64,8 @@ bus_serve_event bus_serve_step(bus_serve *s);
 int bus_serve_open_pty(uint32_t bps, int *master, int *slave_hold, char *name, size_t cap,
                        char *err, size_t errlen);
 
+/* One traffic-log line: time (s), dir ("rx" or "tx"), the count and the bytes in hex (nothing
+ * when log is NULL or n is 0). The mock servo's and the virtual bootloader's logs alike. */
+void bus_serve_log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n);
+
 #endif
