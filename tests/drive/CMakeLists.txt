@@ -33,5 +33,6 @@ if(Python3_EXECUTABLE)
   add_test(NAME drive_profiles
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/drive_profiles.py
                    $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
-  set_tests_properties(drive_profiles PROPERTIES TIMEOUT 120)
+  set_tests_properties(drive_profiles PROPERTIES TIMEOUT 120 ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endif()

@@ -14,5 +14,7 @@ if(Python3_EXECUTABLE)
   add_test(NAME scene_echo
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/echo_reload.py
                    $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
-  set_tests_properties(scene_echo PROPERTIES TIMEOUT 300 LABELS golden)
+  # the PLplot driver's own allocations, as tests/drive's (the beam scene writes its plots)
+  set_tests_properties(scene_echo PROPERTIES TIMEOUT 300 LABELS golden ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/drive/lsan.supp:print_suppressions=0")
 endif()
