@@ -350,8 +350,14 @@ size_t ocr_boot_tx(ocr_boot *b, uint64_t now_us, uint8_t *out, size_t cap)
         return 0;
     if (b->in_len && b->busy_until <= now_us) {
         size_t used = process(b, b->in, b->in_len, now_us);
-        memmove(b->in, b->in + used, b->in_len - used);
-        b->in_len -= used;
+        /* processing may have dropped the input (the board vanished mid-write): keep only
+         * what is left of it */
+        if (used >= b->in_len) {
+            b->in_len = 0;
+        } else {
+            memmove(b->in, b->in + used, b->in_len - used);
+            b->in_len -= used;
+        }
     }
     if (!b->out_len || now_us < b->out_due)
         return 0;
