@@ -408,23 +408,12 @@ int cmd_mock(int argc, char **argv)
             fprintf(stderr, "cilium mock: --id %u given twice\n", ids[i]);
             return 2;
         }
-    FILE *log = NULL;
-    if (log_path) {
-        log = strcmp(log_path, "-") ? fopen(log_path, "w") : stderr;
-        if (!log) {
-            fprintf(stderr, "cilium mock: --log %s: %s\n", log_path, strerror(errno));
-            return 2;
-        }
-        setvbuf(log, NULL, _IOLBF, 0);
+    FILE *log;
+    char lerr[300];
+    if (bus_serve_cli_setup(log_path, &log, on_signal, lerr, sizeof lerr)) {
+        fprintf(stderr, "cilium mock: %s\n", lerr);
+        return 2;
     }
-
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
 
     transport t;
     memset(&t, 0, sizeof t);
@@ -444,15 +433,13 @@ int cmd_mock(int argc, char **argv)
     }
     if (rc != 0) {
         close_all(&t);
-        if (log && log != stderr)
-            fclose(log);
+        bus_serve_close_log(log);
         return 1;
     }
     fprintf(stderr, "cilium mock: %zu servo(s) at %u bit/s%s\n", nids, bps,
             plant.ideal ? ", ideal plant" : "");
     rc = serve(&t, b, log);
     close_all(&t);
-    if (log && log != stderr)
-        fclose(log);
+    bus_serve_close_log(log);
     return rc;
 }

@@ -295,23 +295,13 @@ int flash_mock_board(int argc, char **argv)
     if (!faults.app)
         ocr_boot_reset(b, iwdg, sw2);
     b->faults = faults; /* the reset spends the one-shot faults; this run keeps them */
-    FILE *log = NULL;
-    if (log_path) {
-        log = strcmp(log_path, "-") ? fopen(log_path, "w") : stderr;
-        if (!log) {
-            fprintf(stderr, "cilium mock: --log %s: %s\n", log_path, strerror(errno));
-            free(b);
-            return 2;
-        }
-        setvbuf(log, NULL, _IOLBF, 0);
+    FILE *log;
+    char lerr[300];
+    if (bus_serve_cli_setup(log_path, &log, on_signal, lerr, sizeof lerr)) {
+        fprintf(stderr, "cilium mock: %s\n", lerr);
+        free(b);
+        return 2;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
     fprintf(stderr, "cilium mock: opencr %s\n",
             b->state == OCR_BOOT_LOADER ? "bootloader" : "running the application");
     int rc = serve(b, link, back_ms, log);
@@ -330,8 +320,7 @@ int flash_mock_board(int argc, char **argv)
         if (f)
             fclose(f);
     }
-    if (log && log != stderr)
-        fclose(log);
+    bus_serve_close_log(log);
     free(b);
     return rc;
 }

@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
@@ -41,6 +42,34 @@ void bus_serve_init(bus_serve *s, servo_bus *b, int rfd, int wfd)
     s->t0 = bus_host_now_us();
     s->max_wait_us = 20000;
     s->out_wait_us = 1000;
+}
+
+int bus_serve_cli_setup(const char *log_path, FILE **log, void (*on_stop)(int), char *err,
+                        size_t errlen)
+{
+    *log = NULL;
+    if (log_path) {
+        *log = strcmp(log_path, "-") ? fopen(log_path, "w") : stderr;
+        if (!*log) {
+            snprintf(err, errlen, "--log %s: %s", log_path, strerror(errno));
+            return -1;
+        }
+        setvbuf(*log, NULL, _IOLBF, 0);
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    return 0;
+}
+
+void bus_serve_close_log(FILE *log)
+{
+    if (log && log != stderr)
+        fclose(log);
 }
 
 void bus_serve_log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n)

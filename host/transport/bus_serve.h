@@ -64,6 +64,15 @@ bus_serve_event bus_serve_step(bus_serve *s);
 int bus_serve_open_pty(uint32_t bps, int *master, int *slave_hold, char *name, size_t cap,
                        char *err, size_t errlen);
 
+/* The mocks' command-line set-up (cilium mock, with or without --board): the traffic log
+ * (path "-": stderr; else a file, line-buffered; NULL path: no log) opened into *log, and
+ * SIGINT/SIGTERM routed to on_stop with SIGPIPE ignored. Returns 0, or -1 with the reason in
+ * err when the log cannot be opened (nothing installed then). Close a log that is not stderr
+ * with bus_serve_close_log. */
+int bus_serve_cli_setup(const char *log_path, FILE **log, void (*on_stop)(int), char *err,
+                        size_t errlen);
+void bus_serve_close_log(FILE *log);
+
 /* One traffic-log line: time (s), dir ("rx" or "tx"), the count and the bytes in hex (nothing
  * when log is NULL or n is 0). The mock servo's and the virtual bootloader's logs alike. */
 void bus_serve_log_bytes(FILE *log, uint64_t t_us, const char *dir, const uint8_t *p, size_t n);
