@@ -203,19 +203,17 @@ static int fail(char *err, size_t errlen, const char *msg)
     return -1;
 }
 
-void flow_cells_spread(size_t M, int sub, const double *c, const double *d, const double *F,
-                       double *y, double *f)
+void flow_cells_spread(size_t M, int sub, size_t dim, const double *c, const double *d,
+                       const double *F, double *y, double *f)
 {
     size_t p = 0;
     for (size_t b = 0; b < M; b++)
         for (int t = 0; t < sub; t++, p++) {
             double s = ((double)t + 0.5) / (double)sub - 0.5;
-            y[3 * p] = c[2 * b] + s * d[2 * b];
-            y[3 * p + 1] = c[2 * b + 1] + s * d[2 * b + 1];
-            y[3 * p + 2] = 0.0;
-            f[3 * p] = F[2 * b] / (double)sub;
-            f[3 * p + 1] = F[2 * b + 1] / (double)sub;
-            f[3 * p + 2] = 0.0;
+            for (size_t k = 0; k < 3; k++) {
+                y[3 * p + k] = k < dim ? c[dim * b + k] + s * d[dim * b + k] : 0.0;
+                f[3 * p + k] = k < dim ? F[dim * b + k] / (double)sub : 0.0;
+            }
         }
 }
 
@@ -246,7 +244,7 @@ int flow_fil_forces(const sim_model *m, double fl_eps, int sub, double theta0, d
                             : "flow: the Stokeslet solve failed (mobility not positive definite)");
         }
         hydro_fil_cell_forces(fm, &m->hydro, work, c, d, F);
-        flow_cells_spread(M, sub, c, d, F, y, f);
+        flow_cells_spread(M, sub, 2, c, d, F, y, f);
         free(work);
         return 0;
     }

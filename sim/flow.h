@@ -63,11 +63,11 @@ int flow_fil_forces(const sim_model *m, double fl_eps, int sub, double theta0, d
                     const double *alpha, const unsigned char *mode, double *y, double *f, char *err,
                     size_t errlen);
 
-/* Cells (centres c, vectors d, total forces F [2M], hydro_cilia_cell_forces' shapes) spread
- * over sub points each: y, f [3 M sub] (z = 0), each point at its share of the cell, carrying
- * F / sub. */
-void flow_cells_spread(size_t M, int sub, const double *c, const double *d, const double *F,
-                       double *y, double *f);
+/* Cells (centres c, vectors d, total forces F [dim M]: hydro_cilia_cell_forces' shapes with
+ * dim 2, z = 0, or hydro_cilia_cell_forces3's with dim 3) spread over sub points each:
+ * y, f [3 M sub], each point at its share of the cell, carrying F / sub. */
+void flow_cells_spread(size_t M, int sub, size_t dim, const double *c, const double *d,
+                       const double *F, double *y, double *f);
 
 /* ---- forces over a period ---- */
 
@@ -137,7 +137,7 @@ typedef struct {
     flow_table cur, last; /* the period in progress; the last complete one (last.ns = 0: none) */
     double *power_cur, *power; /* [spp] input power sum_c M_act_c dtheta0_c at each sample */
     double *cil_cur, *cil;     /* [spp][2K] per cilium: input power M_act dtheta0, dissipation D */
-    double *scratch;           /* [6 K cells] sim_cell_forces' cells */
+    double *scratch;           /* [9 K cells] sim_cell_forces' cells (3-D) */
     int complete;              /* complete periods recorded */
     int failed;
     char err[200];

@@ -23,7 +23,7 @@ int flow_recorder_init(flow_recorder *r, const sim_model *m, double eps, int sub
         flow_recorder_free(r);
         return -1;
     }
-    r->power_cur = calloc(2 * spp * (1 + 2 * r->K) + 6 * cells, sizeof(double));
+    r->power_cur = calloc(2 * spp * (1 + 2 * r->K) + 9 * cells, sizeof(double));
     if (!r->power_cur) {
         flow_recorder_free(r);
         return -1;
@@ -49,15 +49,16 @@ static int cilia_forces(flow_recorder *r, sim_data *d, double *y, double *f)
 {
     const sim_model *m = r->m;
     if (m->hydro.on) {
-        /* the coupled solve's cells, every cilium's, in order of cilium */
+        /* the coupled solve's cells, every cilium's, in order of cilium, in 3-D: cilia out of
+         * the beat plane (cilia.z) at their z_c, with the forces that hold them in their planes */
         size_t cells = r->K * hydro_fil_cells(&m->fil, &m->hydro, NULL, NULL);
-        double *c = r->scratch, *dv = c + 2 * cells, *F = dv + 2 * cells;
+        double *c = r->scratch, *dv = c + 3 * cells, *F = dv + 3 * cells;
         if (sim_cell_forces(d, c, dv, F, NULL) != cells) {
             snprintf(r->err, sizeof r->err, "flow: the cilia's Stokeslet solve failed (%s)",
                      sim_data_error(d));
             return -1;
         }
-        flow_cells_spread(cells, r->sub, c, dv, F, y, f);
+        flow_cells_spread(cells, r->sub, 3, c, dv, F, y, f);
         return 0;
     }
     /* rft: each cilium's own link drag (independent filaments), moved to its base */

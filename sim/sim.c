@@ -1250,7 +1250,7 @@ size_t sim_cell_forces(sim_data *d, double *c, double *dvec, double *F, size_t *
     hydro_cilia_set hs = {
         d->K, d->cbase, (hydro_cilia_method)d->m->cilia_method, d->m->cilia_gmres_tol, d->cz, 0
     };
-    return hydro_cilia_cell_forces(&d->m->fil, &d->m->hydro, &hs, d->cwork, c, dvec, F, cil);
+    return hydro_cilia_cell_forces3(&d->m->fil, &d->m->hydro, &hs, d->cwork, c, dvec, F, cil);
 }
 
 /* The balances at the state in view, solved once per state: observers that ask again at the

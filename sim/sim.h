@@ -234,9 +234,10 @@ size_t sim_view_of(const sim_data *d);
 size_t sim_cilia_count(const sim_data *d); /* 1 for the one-filament model */
 
 /* The cells and forces on the fluid at the state in view, every filament's (Stokeslet cilia
- * only, n_cilia >= 1): as hydro_cilia_cell_forces (centres, vectors, forces [2 M], the cilium of
- * each cell [M]; any NULL); returns M, or 0 (RFT, one filament, or the solve failed). M is at
- * most sim_cells_max(d). With the model's hydro (eps, mu, wall) the flow follows. */
+ * only, n_cilia >= 1), in 3-D: as hydro_cilia_cell_forces3 (centres in each filament's plane
+ * z_c, vectors, forces with the components that hold cilia out of the plane in theirs [3 M], the
+ * cilium of each cell [M]; any NULL); returns M, or 0 (RFT, one filament, or the solve failed).
+ * M is at most sim_cells_max(d). With the model's hydro (eps, mu, wall) the flow follows. */
 size_t sim_cell_forces(sim_data *d, double *c, double *dvec, double *F, size_t *cil);
 size_t sim_cells_max(const sim_data *d);
 

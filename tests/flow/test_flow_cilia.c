@@ -13,7 +13,16 @@
  * - Blake's flux of all cilia's forces and the flux integrated through half-planes upstream and
  *   downstream of the row agree at every sample.
  * - rft: each cilium's link drag goes in one-way as for one filament: the points and forces of
- *   cilium c are the lone filament's, moved by its base (phase lag 0). */
+ *   cilium c are the lone filament's, moved by its base (phase lag 0).
+ * - Out of the beat plane (cilia.z): two cilia with one base line, in planes z = 0 and z = D
+ *   (D = 16 L, 32 L) above the wall: each cilium's points lie in its own plane; the forces
+ *   normal to the planes that hold the two in them are opposite (mirror symmetry about z = D/2)
+ *   and not zero; and the flow near the cilium at z = D is the lone cilium's near z = 0, to the
+ *   interactions' size, which falls like D^-4 here: the far field of a force along x above the
+ *   wall is u_i ~ x_i x_1 / r^5 (Blake), so across the plane, at points a link's length or so
+ *   off the line of the bases along x, u_z ~ L D / D^5 (and the normal forces it induces go the
+ *   same way). The recorder used to put every cilium in the plane z = 0 and drop the normal
+ *   forces. */
 #include "flowtest.h"
 #include "test.h"
 
@@ -260,10 +269,91 @@ static void rft_row(void)
     sim_model_free(&m3);
 }
 
+/* Two cilia in parallel planes D apart: their points, normal forces and flow (see the top). */
+static void stokeslet_out_of_plane(void)
+{
+    sim_model m1;
+    if (!CHECK(wall_model(&m1, 1, NULL) == 0))
+        return;
+    flow_table t1;
+    if (!CHECK(ft_record(&m1, m1.hydro.eps, 2, &t1) == 0)) {
+        sim_model_free(&m1);
+        return;
+    }
+    flow_fluid fl = wall_fluid(&m1);
+    /* probes near the lone cilium (its base at the origin), and the same beside z = D */
+    enum { NP = 3 };
+    const double probe[3 * NP] = { 0.03, 0.03, 0.0, 0.02, 0.05, 0.01, -0.01, 0.04, -0.015 };
+    double *u1 = malloc(3 * NP * t1.ns * sizeof(double)), *u = malloc(3 * NP * sizeof(double));
+    double uscale = 0;
+    for (size_t j = 0; u1 && j < t1.ns; j++) {
+        flow_velocity(&fl, t1.M, t1.y + j * 3 * t1.M, t1.f + j * 3 * t1.M, NP, probe,
+                      u1 + 3 * NP * j);
+        for (size_t k = 0; k < 3 * NP; k++)
+            uscale = fmax(uscale, fabs(u1[3 * NP * j + k]));
+    }
+    const double sep[2] = { 16 * L_RIG, 32 * L_RIG };
+    double dev[2] = { NAN, NAN };
+    for (int s = 0; s < 2 && u1 && u; s++) {
+        char ov[160];
+        snprintf(ov, sizeof ov, "cilia={\"x\":[0,0],\"z\":[0,%.17g]}", sep[s]);
+        sim_model m;
+        if (!CHECK(wall_model(&m, 1, ov) == 0))
+            continue;
+        flow_table tb;
+        if (CHECK(ft_record(&m, m.hydro.eps, 2, &tb) == 0) && CHECK(tb.M == 2 * t1.M) &&
+            CHECK(tb.ns == t1.ns)) {
+            double zerr = 0, fz_sum = 0, fz_scale = 0, fxy_scale = 0, udev = 0;
+            double x[3 * NP];
+            for (size_t k = 0; k < NP; k++) {
+                x[3 * k] = probe[3 * k];
+                x[3 * k + 1] = probe[3 * k + 1];
+                x[3 * k + 2] = probe[3 * k + 2] + sep[s];
+            }
+            for (size_t j = 0; j < tb.ns; j++) {
+                const double *y = tb.y + j * 3 * tb.M, *f = tb.f + j * 3 * tb.M;
+                double fz[2] = { 0, 0 };
+                for (size_t p = 0; p < tb.M; p++) {
+                    size_t c = p / t1.M;
+                    zerr = fmax(zerr, fabs(y[3 * p + 2] - (c ? sep[s] : 0.0)));
+                    fz[c] += f[3 * p + 2];
+                    fxy_scale = fmax(fxy_scale, hypot(f[3 * p], f[3 * p + 1]));
+                }
+                fz_sum = fmax(fz_sum, fabs(fz[0] + fz[1]));
+                fz_scale = fmax(fz_scale, fmax(fabs(fz[0]), fabs(fz[1])));
+                flow_velocity(&fl, tb.M, y, f, NP, x, u);
+                for (size_t k = 0; k < 3 * NP; k++)
+                    udev = fmax(udev, fabs(u[k] - u1[3 * NP * j + k]));
+            }
+            dev[s] = udev / uscale;
+            printf("2 cilia in planes %.0f L apart: points off their planes %.2g m; normal force "
+                   "per cilium up to %.3g N (in-plane forces up to %.3g), their sum %.2g; flow "
+                   "near the second vs the lone cilium's: %.3g of %.3g m/s\n",
+                   sep[s] / L_RIG, zerr, fz_scale, fxy_scale, fz_sum, udev, uscale);
+            CHECK(zerr == 0.0);
+            CHECK(fz_scale > 1e-9 * fxy_scale);
+            CHECK(fz_sum < 1e-9 * fz_scale);
+            flow_table_free(&tb);
+        }
+        sim_model_free(&m);
+    }
+    double slope = log(dev[1] / dev[0]) / log(sep[1] / sep[0]);
+    printf("flow near the second cilium against the lone one's: %.3g (16 L), %.3g (32 L): slope "
+           "%.2f\n",
+           dev[0], dev[1], slope);
+    CHECK(dev[0] < 1e-3);
+    CHECK(slope < -3.5 && slope > -4.5);
+    free(u1);
+    free(u);
+    flow_table_free(&t1);
+    sim_model_free(&m1);
+}
+
 int main(void)
 {
     rft_row();
     stokeslet_bookkeeping();
     stokeslet_superposition();
+    stokeslet_out_of_plane();
     return test_summary();
 }
