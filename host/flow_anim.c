@@ -71,13 +71,16 @@ static int fail(char *err, size_t errlen, const char *what, int code)
     return -1;
 }
 
-int flow_anim_gif(size_t nf, size_t P, const double *xs, size_t M, const double *fy, int width,
-                  int delay_cs, unsigned char **gif, size_t *len, char *err, size_t errlen)
+int flow_anim_gif(size_t nf, size_t P, const double *xs, size_t M, size_t Mc, const double *fy,
+                  int width, int delay_cs, unsigned char **gif, size_t *len, char *err,
+                  size_t errlen)
 {
     *gif = NULL;
     *len = 0;
     if (nf == 0)
         return fail(err, errlen, "no frames", 0);
+    if (Mc == 0 || M % Mc)
+        return fail(err, errlen, "the filaments' points are not whole filaments", 0);
     /* the window: every tracer position and filament point, square, 5 % margin */
     double lo[2] = { 1e300, 1e300 }, hi[2] = { -1e300, -1e300 };
     for (size_t f = 0; f < nf; f++) {
@@ -136,7 +139,8 @@ int flow_anim_gif(size_t nf, size_t P, const double *xs, size_t M, const double 
         memcpy(r.px, streak, (size_t)width * (size_t)width);
         const double *fp = fy + f * 3 * M;
         for (size_t k = 0; k + 1 < M; k++)
-            segment(&r, fp[3 * k], fp[3 * k + 1], fp[3 * k + 3], fp[3 * k + 4], 1, C_FIL);
+            if ((k + 1) % Mc) /* not across two filaments */
+                segment(&r, fp[3 * k], fp[3 * k + 1], fp[3 * k + 3], fp[3 * k + 4], 1, C_FIL);
         for (size_t p = 0; p < P; p++)
             dot(&r, xs[f * 3 * P + 3 * p], xs[f * 3 * P + 3 * p + 1], 1, C_WHITE);
         bad = EGifPutExtension(g, GRAPHICS_EXT_FUNC_CODE, (int)ne, ext) != GIF_OK ||

@@ -325,7 +325,8 @@ static int write_animation(flow_report *r, out_dir *od, const double *ts, const 
     int rc = 0;
     /* a beat lasts two seconds on screen */
     int delay = (int)lround(200.0 / (double)(per / k));
-    if (flow_anim_gif(nf, P, fx, M, fy, 360, delay < 2 ? 2 : delay, &gif, &len, err, sizeof err)) {
+    if (flow_anim_gif(nf, P, fx, M, r->rec.Mc, fy, 360, delay < 2 ? 2 : delay, &gif, &len, err,
+                      sizeof err)) {
         fprintf(log, "cilium sim: %s\n", err);
         rc = 1;
     } else {

@@ -1,6 +1,7 @@
 /* test_flow_anim: the animation's GIF read back with giflib's decoder: as many frames as
  * drawn, the size asked for, a loop extension, and at known places the colours drawn: a
- * tracer's position white, the filament yellow, the path behind a tracer grey, the rest black. */
+ * tracer's position white, the filaments yellow (two of them: one line each, none between), the
+ * path behind a tracer grey, the rest black. */
 #include "flow_anim.h"
 #include "test.h"
 
@@ -33,23 +34,28 @@ static int colour_at(const SavedImage *im, const ColorMapObject *cm, int w, doub
 
 int main(void)
 {
-    enum { NF = 5, P = 2, M = 3, W = 200 };
+    enum { NF = 5, P = 2, MC = 3, M = 2 * MC, W = 200 };
     double xs[NF][3 * P], fy[NF][3 * M];
     for (int f = 0; f < NF; f++) {
         /* tracer 0 moves along x from (0.2, 0.8) to (0.6, 0.8); tracer 1 sits at (0.9, 0.1) */
         double t0[3] = { 0.2 + 0.1 * f, 0.8, 0.0 }, t1[3] = { 0.9, 0.1, 0.0 };
         memcpy(xs[f], t0, sizeof t0);
         memcpy(xs[f] + 3, t1, sizeof t1);
-        /* the filament: the segment (0, 0) to (0.4, 0.4) */
-        for (int k = 0; k < M; k++) {
+        /* the filaments: the segments (0, 0) to (0.4, 0.4) and (0.5, 0.1) to (0.7, 0.1) */
+        for (int k = 0; k < MC; k++) {
             fy[f][3 * k] = fy[f][3 * k + 1] = 0.2 * k;
             fy[f][3 * k + 2] = 0.0;
+            fy[f][3 * (MC + k)] = 0.5 + 0.1 * k;
+            fy[f][3 * (MC + k) + 1] = 0.1;
+            fy[f][3 * (MC + k) + 2] = 0.0;
         }
     }
     unsigned char *gif;
     size_t len;
     char err[200];
-    if (!CHECK(flow_anim_gif(NF, P, xs[0], M, fy[0], W, 10, &gif, &len, err, sizeof err) == 0))
+    CHECK(flow_anim_gif(NF, P, xs[0], M, 4, fy[0], W, 10, &gif, &len, err, sizeof err) == -1);
+    CHECK(strstr(err, "whole filaments") != NULL);
+    if (!CHECK(flow_anim_gif(NF, P, xs[0], M, MC, fy[0], W, 10, &gif, &len, err, sizeof err) == 0))
         return test_summary();
     reader rd = { gif, len, 0 };
     int code = 0;
@@ -77,6 +83,9 @@ int main(void)
     CHECK_EQ(colour_at(last, cm, W, 0.9, 0.1, lo, span), white); /* tracer 1 */
     CHECK_EQ(colour_at(last, cm, W, 0.3, 0.8, lo, span), grey);  /* tracer 0's path */
     CHECK_EQ(colour_at(last, cm, W, 0.3, 0.3, lo, span), fil);   /* the filament */
+    CHECK_EQ(colour_at(last, cm, W, 0.6, 0.1, lo, span), fil);   /* the second one */
+    /* nothing from the first filament's tip (0.4, 0.4) to the second's base (0.5, 0.1) */
+    CHECK_EQ(colour_at(last, cm, W, 0.45, 0.25, lo, span), black);
     CHECK_EQ(colour_at(last, cm, W, 0.6, 0.3, lo, span), black);
     /* the first frame: no path yet */
     CHECK_EQ(colour_at(&g->SavedImages[0], cm, W, 0.4, 0.8, lo, span), black);
