@@ -40,6 +40,9 @@ def check(ok, what):
 def run(*args, timeout=300, cwd=None):
     p = subprocess.run([CILIUM] + [str(a) for a in args], capture_output=True, text=True,
                        timeout=timeout, cwd=cwd)
+    if p.returncode < 0:  # killed by a signal (a sanitizer's abort): show why
+        print("note: %s ended by signal %d; its stderr ends:\n%s"
+              % (" ".join(str(a) for a in args[:2]), -p.returncode, p.stderr[-3000:]))
     return p.returncode, p.stderr
 
 
