@@ -4,7 +4,7 @@
  * excursions and the phase times of their maxima), snapshots.csv (t,x,y_minus_mean)
  * and, when plots are asked for, beat.png and centred.png (the paper's Fig. 2a-d: the beat
  * over the last period, and its deviation from the mean with the envelope dashed) drawn with
- * PLplot's pngcairo device.
+ * PLplot (host/plot.h: plot_page).
  *
  * Contract: reads the caller's params, result and (optional) scene tree, writes files only in
  * dir (created when missing); nothing is kept. Returns 0, or -1 with a message naming the

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <plplot/plplot.h>
+#include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -98,37 +99,94 @@ const char *plot_label(char *buf, size_t cap, const char *quantity, const char *
 void plot_page_open(plot_page *pg, const char *path, int width, int height)
 {
     snprintf(pg->path, sizeof pg->path, "%s", path);
-    pg->buf = NULL;
-    pg->len = 0;
-    FILE *mem = open_memstream(&pg->buf, &pg->len);
-    pg->ok = mem != NULL;
-    plsdev("pngcairo");
-    if (mem)
-        plsfile(mem); /* PLplot closes it at plend: buf, len then hold the PNG */
-    else
-        plsfnam("/dev/null");
-    plspage(0, 0, width, height, 0, 0);
+    pg->width = width;
+    pg->height = height;
+    /* memcairo draws over the raster it is given: start from white */
+    pg->rgb = malloc((size_t)width * (size_t)height * 3);
+    if (pg->rgb)
+        memset(pg->rgb, 255, (size_t)width * (size_t)height * 3);
+    static unsigned char dummy[3 * 4 * 4]; /* no memory: draw into a tiny page, report at close */
+    plsdev("memcairo");
+    plsmem(pg->rgb ? width : 4, pg->rgb ? height : 4, pg->rgb ? pg->rgb : dummy);
     plscolbg(255, 255, 255);
     plinit();
     plscol0(15, 0, 0, 0);
     plcol0(15);
 }
 
+/* libpng's output into a growing buffer */
+typedef struct {
+    unsigned char *p;
+    size_t len, cap;
+    int oom;
+} png_mem;
+
+static void png_mem_write(png_structp png, png_bytep data, png_size_t n)
+{
+    png_mem *m = png_get_io_ptr(png);
+    if (m->oom)
+        return;
+    if (m->len + n > m->cap) {
+        size_t cap = m->cap ? m->cap : 65536;
+        while (cap < m->len + n)
+            cap *= 2;
+        unsigned char *q = realloc(m->p, cap);
+        if (!q) {
+            m->oom = 1;
+            return;
+        }
+        m->p = q;
+        m->cap = cap;
+    }
+    memcpy(m->p + m->len, data, n);
+    m->len += n;
+}
+
+static void png_mem_flush(png_structp png)
+{
+    (void)png;
+}
+
+/* The raster as a PNG (8-bit RGB) into *m; 0, or -1 (libpng's error, no memory). */
+static int png_encode(const plot_page *pg, png_mem *m)
+{
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!info) {
+        png_destroy_write_struct(&png, NULL);
+        return -1;
+    }
+    if (setjmp(png_jmpbuf(png))) { /* libpng's errors end here */
+        png_destroy_write_struct(&png, &info);
+        return -1;
+    }
+    png_set_write_fn(png, m, png_mem_write, png_mem_flush);
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+    png_set_IHDR(png, info, (png_uint_32)pg->width, (png_uint_32)pg->height, 8, PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+    png_write_info(png, info);
+    for (int y = 0; y < pg->height; y++)
+        png_write_row(png, pg->rgb + (size_t)y * (size_t)pg->width * 3);
+    png_write_end(png, NULL);
+    png_destroy_write_struct(&png, &info);
+    return m->oom ? -1 : 0;
+}
+
 int plot_page_close(plot_page *pg, char *err, size_t errlen)
 {
-    plend();
-    static const unsigned char sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
+    plend(); /* memcairo copies the drawing into the raster here */
+    png_mem m = { NULL, 0, 0, 0 };
     int rc = 0;
-    if (!pg->ok || !pg->buf || pg->len < 20 || memcmp(pg->buf, sig, 8) ||
-        memcmp(pg->buf + pg->len - 8, "IEND", 4)) {
+    if (!pg->rgb || png_encode(pg, &m)) {
         snprintf(err, errlen, "%s: the plot was not rendered (out of memory?)", pg->path);
         rc = -1;
     } else {
-        rc = out_write_path(pg->path, pg->buf, pg->len, err, errlen);
+        rc = out_write_path(pg->path, m.p, m.len, err, errlen);
     }
-    free(pg->buf);
-    pg->buf = NULL;
-    pg->len = 0;
+    free(m.p);
+    free(pg->rgb);
+    pg->rgb = NULL;
     return rc;
 }
 
@@ -146,12 +204,19 @@ void plot_series_set_si(plot_series *p, int si)
         p->si = si;
 }
 
+int plot_scale_exponent(double max_abs)
+{
+    if (!(max_abs > 0.0) || !isfinite(max_abs) || (max_abs >= 1.0 && max_abs < 1000.0))
+        return 0;
+    return (int)floor(log10(max_abs));
+}
+
 void plot_colorbar(double lo, double hi, const char *label)
 {
     if (!(hi > lo))
         return;
     PLFLT cw, ch;
-    PLINT lopt = PL_COLORBAR_LABEL_BOTTOM, nv = 2;
+    PLINT lopt = strlen(label) > 16 ? PL_COLORBAR_LABEL_RIGHT : PL_COLORBAR_LABEL_BOTTOM, nv = 2;
     const char *labels[] = { label }, *aopts[] = { "bcvtm" };
     PLFLT vals[2] = { lo, hi }, *rows[1] = { vals };
     PLFLT ticks = 0;

@@ -1,5 +1,5 @@
-/* plot.h: PLplot helpers for the host's PNGs (cairo driver pngcairo): opening a page and a
- * colour bar, shared by every report, and `cilium sim`'s outputs: the waveform overlay
+/* plot.h: PLplot helpers for the host's PNGs (cairo driver memcairo, encoded by libpng): opening a
+ * page and a colour bar, shared by every report, and `cilium sim`'s outputs: the waveform overlay
  * (filament shapes over the last period) and the curvature kymograph kappa(s, t) over the last
  * period.
  *
@@ -25,15 +25,17 @@ void plot_units_of(int si, plot_units *u);
 /* An axis label "QUANTITY (UNIT)" into buf[cap]; returns buf. */
 const char *plot_label(char *buf, size_t cap, const char *quantity, const char *unit);
 
-/* A PNG page rendered in memory (pngcairo, width x height pixels, white background, colour 15
- * black and selected for axes and labels) and written, checked, by plot_page_close: 0, or -1
- * with err naming the file (cannot render, cannot write). Every PNG goes through it: PLplot
- * itself does not report a failed write. */
+/* A PNG page rendered in memory (PLplot's memcairo into an RGB raster of width x height pixels,
+ * white background, colour 15 black and selected for axes and labels), encoded and written,
+ * checked, by plot_page_close: 0, or -1 with err naming the file (no memory, cannot encode,
+ * cannot write). Every PNG goes through it: PLplot itself does not report a failed write. The
+ * encoding is libpng's at zlib level 1 without row filters (pngcairo's libpng defaults,
+ * level 6 and a search over five filters per row, cost about twice the simulation of a rig
+ * period, docs/speed.md section 5.2); the pixels are the same. */
 typedef struct {
     char path[4096];
-    char *buf;
-    size_t len;
-    int ok;
+    unsigned char *rgb; /* [height][width][3] */
+    int width, height;
 } plot_page;
 
 void plot_page_open(plot_page *pg, const char *path, int width, int height);
@@ -43,8 +45,14 @@ int plot_page_close(plot_page *pg, char *err, size_t errlen);
 void plot_cmap_diverging(void);
 
 /* A colour bar of the current cmap1 from lo to hi, labelled, at the right of the page (keep
- * the plot's viewport right edge at or below 0.84). */
+ * the plot's viewport right edge at or below 0.84). The label goes below the bar, or, when
+ * longer than 16 characters (it would run off the page), along its right side. */
 void plot_colorbar(double lo, double hi, const char *label);
+
+/* The power of ten that brings values up to max_abs into [1, 1000) for printing (0 when they
+ * already are, or max_abs is 0 or not finite): a map's cells and bar then show v / 10^e, and
+ * the label says so. */
+int plot_scale_exponent(double max_abs);
 
 typedef struct plot_series plot_series;
 

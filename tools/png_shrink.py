@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""png_shrink.py FILE.png...: rewrite PLplot's pngcairo PNGs (8-bit RGB or RGBA, not
+"""png_shrink.py FILE.png...: rewrite the plots' PNGs (8-bit RGB or RGBA, not
 interlaced) as 8-bit palette PNGs, each channel rounded to 6 levels (216 colours) after
 compositing on white, compressed at zlib level 9. Only the Python standard library (no
 ImageMagick on the build machine); used by tools/figures.sh to keep docs/figures small."""

@@ -16,7 +16,7 @@ packages=(
   python3
   libomp-dev libopenmpi-dev openmpi-bin
   dfu-util libelf-dev
-  libgif-dev
+  libgif-dev libpng-dev
   lintian
 )
 

@@ -1,7 +1,7 @@
 /* bench_util.h: the machinery shared by the simulator benchmarks (bench_links.c, bench_beam.c,
  * bench_all.c): clocks and medians of repeated runs, the on-disk cache of reference solutions,
  * a table of result rows printed as text and written as CSV and JSON, the machine's
- * description, and the work-precision plot (PLplot, pngcairo).
+ * description, and the work-precision plot (PLplot, host/plot.h).
  *
  * Reference cache: a reference (tight tolerance, refined discretisation) is a vector of
  * doubles keyed by a text describing the scene and the reference settings plus the build id

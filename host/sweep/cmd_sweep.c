@@ -820,6 +820,9 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
         char file[256];
         snprintf(file, sizeof file, "map-%.150s%s.png", col->name, suffix);
         pjoin(path, sizeof path, o->dir, file);
+        /* values far from 1 are shown as v / 10^e (cells and bar), said in the bar's label */
+        int e10 = plot_scale_exponent(fmax(fabs(lo), fabs(hi)));
+        double sc = pow(10.0, -e10);
         plot_page pg;
         plot_start(&pg, path);
         static const double pos[] = { 0.0, 0.5, 1.0 }, r[] = { 1.0, 0.99, 0.75 },
@@ -830,6 +833,8 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
         plvpor(0.12, 0.72, 0.12, 0.88); /* room for the colour bar and its label */
         plwind(ex[0], ex[ax->n], ey[0], ey[ay->n]);
         int fine = ax->n <= 12 && ay->n <= 12;
+        /* the cells' numbers: smaller as the columns narrow (a viewport of 0.6 of 800 pixels) */
+        double cell_chr = fmin(0.9, 0.9 * 6.0 / (double)ax->n);
         for (int i = 0; i < ax->n; i++)
             for (int j = 0; j < ay->n; j++) {
                 double v = column_value(recs[sl * per + (long)i * ay->n + j], col);
@@ -842,11 +847,13 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
                 if (fine) {
                     char t[32];
                     if (isfinite(v))
-                        snprintf(t, sizeof t, "%.3g", v);
+                        snprintf(t, sizeof t, "%.3g", v * sc);
                     else
                         snprintf(t, sizeof t, "n/a");
                     plcol0(15);
+                    plschr(0, cell_chr);
                     plptex(0.5 * (ex[i] + ex[i + 1]), 0.5 * (ey[j] + ey[j + 1]), 1, 0, 0.5, t);
+                    plschr(0, 0.9);
                 }
             }
         plcol0(15);
@@ -860,7 +867,12 @@ static int plot_heatmaps(const sweep_opts *o, cJSON *const *recs, const column *
             off += snprintf(title + off, sizeof title - (size_t)off, ", %s = %s",
                             key_label(o, &o->axes[k]).s, o->axes[k].text[c0[k]]);
         pllab(key_label(o, ax).s, key_label(o, ay).s, title);
-        plot_colorbar(lo, hi, metric_label(o, col).s);
+        char bar[300];
+        if (e10)
+            snprintf(bar, sizeof bar, "%s, in 10#u%d#d", metric_label(o, col).s, e10);
+        else
+            snprintf(bar, sizeof bar, "%s", metric_label(o, col).s);
+        plot_colorbar(lo * sc, hi * sc, bar);
         if (plot_finish(&pg))
             rc = -1;
     }
