@@ -3,7 +3,7 @@
 # shows beside the paper's numbers):
 #   tools/figures.sh fig2ad | fig2e | fig3ab | fig3cd | fig4d | fig4p | all
 #   tools/figures.sh fig3ab_periodic | fig2e_periodic   (on the limit cycle: run.mode periodic)
-#   tools/figures.sh arrays   (4 cilia swept over lag and spacing; about 20 minutes on 2 cores)
+#   tools/figures.sh arrays   (4 cilia swept over lag and spacing; about 30 minutes on 2 cores)
 #   tools/figures.sh fig3_hydro | fig3_hydro_periodic | fig_wall | fig4d_hydro (interactions
 #   against RFT; 4-13 minutes each on the shared machine, the N = 40 runs with interactions
 #   dominating)
@@ -398,9 +398,12 @@ EOF
 # Stokeslets (the interactions), swept over the phase lag between neighbours and the spacing;
 # the flux and efficiency per cilium beside a lone cilium's. The drive's amplitude ramps up over
 # the first half period (every cilium starts upright, so no two overlap at rest whatever the
-# lag). Coarse on purpose (2 cells per link, 3 periods, the third one recorded, 24 samples per
-# period, rtol 1e-5) so that it takes minutes, not hours. (With the wall 2 mm below the bases
-# the rig's beat drifts towards it period after period and touches it by the sixth.)
+# lag). 8 periods, the last one recorded at 400 samples: the lone beat has nearly settled by
+# then (its last period's flux moves by 1.3 % from 10 to 30 periods), and the period mean of the
+# hinged beat, whose rates jump when a hinge locks, needs that many samples (at 24 a period it
+# is off by up to 25 %, which is what made the first, 3-period version of this map unreadable).
+# 2 cells per link, rtol 1e-5. (With the wall 2 mm below the bases the rig's beat drifts
+# towards it period after period and touches it by the sixth.)
 arrays() {
   echo "== Arrays: flux and efficiency per cilium against the phase lag and the spacing"
   rm -f "$docs/arrays.txt"
@@ -408,20 +411,22 @@ arrays() {
     --set fluid.resolution=2 --set 'fluid.wall={"point":[0,-0.015],"normal":[0,1]}'
     --set actuation.centre=1.5707963267948966 --set actuation.amplitude=1.2
     --set actuation.ramp_periods=0.5 --set solver.rtol=1e-5 --set solver.atol=1e-7
-    --set run.periods=3 --set run.samples_per_period=24 --set 'outputs=["tip","pumping"]')
+    --set run.periods=8 --set run.samples_per_period=400 --set 'outputs=["tip","pumping"]')
+  local lags=(-2.4 -1.8 -1.2 -0.6 0 0.6 1.2 1.8 2.4)
   fresh sim scenes/rig.json "${base[@]}" --out "$work/arrays_lone"
   resumed sweep scenes/rig.json "${base[@]}" "${threads[@]}" --set 'cilia={"count":4}' \
-    --grid cilia.phase_lag=lin:-2.4:2.4:5 --grid cilia.spacing=0.075,0.12 \
+    --grid "cilia.phase_lag=$(IFS=,; echo "${lags[*]}")" --grid cilia.spacing=0.075,0.12 \
     --metric pump_flux_per_cilium --metric pump_efficiency_per_cilium --metric pump_flux \
     --metric pump_efficiency --map pump_flux_per_cilium --map pump_efficiency_per_cilium \
     --title "4 rig cilia above a wall (Stokeslets)" --out "$work/arrays_sweep"
   cp "$work/arrays_sweep/map-pump_flux_per_cilium.png" "$docs/arrays_flux.png"
   cp "$work/arrays_sweep/map-pump_efficiency_per_cilium.png" "$docs/arrays_efficiency.png"
   # the same drives (phase i lag of cilium i) each alone: what the row would pump without
-  # interactions (the row's period is not yet periodic, so its mean depends on each cilium's
-  # phase; this reference has the same dependence)
-  resumed sweep scenes/rig.json "${base[@]}" "${threads[@]}" \
-    --grid actuation.phase=0,1.2,-1.2,2.4,-2.4,3.6,-3.6,4.8,-4.8,7.2,-7.2 \
+  # interactions; a settled beat's period mean does not depend on the drive's phase, so their
+  # spread is the map's resolution (what sampling and settling leave)
+  local phases
+  phases=$(python3 -c 'import sys; print(",".join(sorted({"%g" % (round(i * float(l), 6) + 0.0) for l in sys.argv[1:] for i in range(4)}, key=float)))' "${lags[@]}")
+  resumed sweep scenes/rig.json "${base[@]}" "${threads[@]}" --grid "actuation.phase=$phases" \
     --metric pump_flux --metric pump_power --metric pump_efficiency --out "$work/arrays_alone"
   python3 - "$work/arrays_lone/summary.json" "$work/arrays_sweep/sweep.csv" \
     "$work/arrays_alone/sweep.csv" "$docs/arrays.txt" <<'EOF'
@@ -431,14 +436,22 @@ q1, p1, e1 = lone["flux"], lone["power_mean"], lone["efficiency"]
 alone = {}
 for r in csv.DictReader(open(sys.argv[3])):
     if r["status"] == "ok" and r["pump_flux"]:
-        alone[round(float(r["actuation.phase"]), 6)] = (float(r["pump_flux"]), float(r["pump_power"]))
+        alone[round(float(r["actuation.phase"]), 6)] = (float(r["pump_flux"]),
+                                                        float(r["pump_power"]),
+                                                        float(r["pump_efficiency"]))
 K = 4
 rows = [r for r in csv.DictReader(open(sys.argv[2]))]
 sync = {}
 for r in rows:
-    if r["status"] == "ok" and r["pump_flux_per_cilium"] and float(r["cilia.phase_lag"]) == 0:
+    if r["status"] == "ok" and r["pump_flux_per_cilium"] and abs(float(r["cilia.phase_lag"])) < 1e-9:
         sync[float(r["cilia.spacing"])] = float(r["pump_efficiency_per_cilium"])
+qs = [v[0] for v in alone.values()]
+es = [v[2] for v in alone.values()]
 lines = ["lone cilium (phase 0): flux %.4g m^3/s, power %.4g W, efficiency %.4g" % (q1, p1, e1),
+         "the lone cilium at the row's %d drive phases: flux %.4g to %.4g (+-%.1f %% of their "
+         "mean), efficiency %.4g to %.4g (+-%.1f %%)"
+         % (len(qs), min(qs), max(qs), 50 * (max(qs) - min(qs)) / (sum(qs) / len(qs)), min(es),
+            max(es), 50 * (max(es) - min(es)) / (sum(es) / len(es))),
          "%d cilia: per cilium (the mean cilium: Q/%d for P/%d); 'alone' = the same %d drives "
          "(phases i lag) each run alone, no interactions, averaged the same way" % (K, K, K, K),
          "| lag (rad) | spacing (cm) | flux per cilium (m^3/s) | / alone | efficiency per cilium "
