@@ -15,6 +15,16 @@ function(cilium_add_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
+# LeakSanitizer's options for the tests that run PLplot (under the asan preset; ignored
+# elsewhere): tests/lsan.supp's suppressions, and no scan of thread-local storage (use_tls=0).
+# With the TLS scan, LSan's tracer crashed now and then at exit (SIGSEGV inside
+# ScanRangeForPointers on an address near zero, "LeakSanitizer has encountered a fatal error",
+# abort): about 1 run in 5 of `cilium bench` on a loaded machine, after the run had done its
+# work; with use_tls=0, none in 21. Not scanning TLS can only report more (what only TLS points
+# to), never hide a leak; those reports are suppressed by name in tests/lsan.supp.
+set(CILIUM_TEST_LSAN
+    "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0:use_tls=0")
+
 # The tree is formatted as .clang-format says.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

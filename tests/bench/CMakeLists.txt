@@ -3,4 +3,4 @@
 cilium_add_test(test_bench_smoke SOURCES test_bench_smoke.c LIBS cilium_bench PkgConfig::CJSON
   TIMEOUT 240)
 set_tests_properties(test_bench_smoke PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+                     "${CILIUM_TEST_LSAN}")

@@ -18,7 +18,7 @@ add_dependencies(test_drive_signals cilium)
 foreach(t test_drive_lag test_drive_faults test_drive_lockstep test_drive_replay test_drive_realtime
         test_drive_signals)
   set_tests_properties(${t} PROPERTIES ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+                       "${CILIUM_TEST_LSAN}")
 endforeach()
 # --via firmware under QEMU (skipped without the image: the firmware preset builds it)
 cilium_add_test(test_drive_firmware SOURCES test_drive_firmware.c LIBS cilium_host PkgConfig::CJSON
@@ -26,7 +26,7 @@ cilium_add_test(test_drive_firmware SOURCES test_drive_firmware.c LIBS cilium_ho
                 TIMEOUT 120 LABELS firmware)
 target_include_directories(test_drive_firmware PRIVATE ${DRIVE_INC})
 set_tests_properties(test_drive_firmware PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+                     "${CILIUM_TEST_LSAN}")
 # the drive with a sweep scene (commanded angle against the sweep's closed form) and a
 # sampled scene refused --via firmware
 if(Python3_EXECUTABLE)
@@ -34,5 +34,5 @@ if(Python3_EXECUTABLE)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/drive_profiles.py
                    $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
   set_tests_properties(drive_profiles PROPERTIES TIMEOUT 120 ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+                       "${CILIUM_TEST_LSAN}")
 endif()

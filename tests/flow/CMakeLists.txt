@@ -4,14 +4,14 @@ cilium_add_test(test_flow_pumping SOURCES test_flow_pumping.c LIBS cilium_sim)
 cilium_add_test(test_flow_outputs SOURCES test_flow_outputs.c LIBS cilium_host PkgConfig::CJSON
                 TIMEOUT 300)
 set_tests_properties(test_flow_outputs PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/outputs/lsan.supp:print_suppressions=0")
+                     "${CILIUM_TEST_LSAN}")
 cilium_add_test(test_flow_anim SOURCES test_flow_anim.c LIBS cilium_host)
 if(Python3_Interpreter_FOUND)
   add_test(NAME test_flow_png
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_flow_png.py
                    $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/flow_png)
   set_tests_properties(test_flow_png PROPERTIES TIMEOUT 120 ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/outputs/lsan.supp:print_suppressions=0")
+                       "${CILIUM_TEST_LSAN}")
 endif()
 cilium_add_test(test_flow_reverse SOURCES test_flow_reverse.c LIBS cilium_sim)
 cilium_add_test(test_flow_erk SOURCES test_flow_erk.c LIBS cilium_sim)

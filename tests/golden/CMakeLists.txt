@@ -16,5 +16,5 @@ if(Python3_EXECUTABLE)
                    $<TARGET_FILE:cilium> ${CILIUM_SOURCE_DIR})
   # the PLplot driver's own allocations, as tests/drive's (the beam scene writes its plots)
   set_tests_properties(scene_echo PROPERTIES TIMEOUT 300 LABELS golden ENVIRONMENT
-                       "LSAN_OPTIONS=suppressions=${CILIUM_SOURCE_DIR}/tests/drive/lsan.supp:print_suppressions=0")
+                       "${CILIUM_TEST_LSAN}")
 endif()

@@ -1,14 +1,6 @@
 # tests/outputs: what cilium sim, sweep and bench write: every write checked (/dev/full),
 # --out refusals, one header name per CSV column, the kymograph's colours against its bar, the
 # sweep's metric checks and ill-posed flag, cilium mock's fault checks, SIGINT/SIGTERM stops.
-# LeakSanitizer under the asan preset: lsan.supp's suppressions, and no scan of thread-local
-# storage (use_tls=0). With it, LSan's tracer crashed now and then at exit (SIGSEGV inside
-# ScanRangeForPointers on an address near zero, "LeakSanitizer has encountered a fatal error",
-# abort): about 1 run in 5 of `cilium bench` on a loaded machine, after the run had done its work;
-# with use_tls=0, none in 21. Not scanning TLS can only report more (what only TLS points to),
-# never hide a leak; glib's per-thread data is the one such report, suppressed in lsan.supp.
-set(outputs_lsan
-    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0:use_tls=0")
 add_executable(kymo_known kymo_known.c)
 target_compile_options(kymo_known PRIVATE ${CILIUM_WARNINGS})
 target_compile_definitions(kymo_known PRIVATE _POSIX_C_SOURCE=200809L
@@ -19,21 +11,21 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_kymograph.py
                    $<TARGET_FILE:kymo_known> ${CMAKE_CURRENT_BINARY_DIR}/kymograph)
   set_tests_properties(test_kymograph_colours PROPERTIES TIMEOUT 60 ENVIRONMENT
-                       "${outputs_lsan}")
+                       "${CILIUM_TEST_LSAN}")
 endif()
 if(Python3_Interpreter_FOUND)
   add_test(NAME test_outputs
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_outputs.py
                    $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/work)
   set_tests_properties(test_outputs PROPERTIES TIMEOUT 600 ENVIRONMENT
-                       "${outputs_lsan}")
+                       "${CILIUM_TEST_LSAN}")
 endif()
 if(Python3_Interpreter_FOUND)
   add_test(NAME test_quiet_verbose
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_quiet_verbose.py
                    $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/quiet_verbose)
   set_tests_properties(test_quiet_verbose PROPERTIES TIMEOUT 300 ENVIRONMENT
-                       "${outputs_lsan}")
+                       "${CILIUM_TEST_LSAN}")
 endif()
 # every axis label of the drive's plots and the sweep's maps: quantity and unit
 cilium_add_test(test_plot_labels SOURCES test_plot_labels.c LIBS cilium_host)
@@ -43,5 +35,5 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_overlay.py
                    $<TARGET_FILE:cilium> ${CMAKE_CURRENT_BINARY_DIR}/overlay)
   set_tests_properties(test_overlay PROPERTIES TIMEOUT 60 ENVIRONMENT
-                       "${outputs_lsan}")
+                       "${CILIUM_TEST_LSAN}")
 endif()

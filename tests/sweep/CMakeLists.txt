@@ -1,6 +1,6 @@
 cilium_add_test(test_sweep SOURCES test_sweep.c LIBS cilium_host PkgConfig::CJSON TIMEOUT 120)
 set_tests_properties(test_sweep PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+                     "${CILIUM_TEST_LSAN}")
 
 # The MPI build against the OpenMP one (skipped when mpirun is missing, or cilium-mpi not built).
 if(TARGET cilium-mpi)
@@ -15,13 +15,12 @@ add_test(NAME test_sweep_kill
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_kill.sh $<TARGET_FILE:cilium>
                  ${CILIUM_SOURCE_DIR}/scenes/paper/fig3_ER1.6e-3_ratio10_secant.json)
 set_tests_properties(test_sweep_kill PROPERTIES TIMEOUT 120
-                     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+                     ENVIRONMENT "${CILIUM_TEST_LSAN}")
 
 # run.mode periodic: continuation along the grid against every point from its own spin-up.
 cilium_add_test(test_sweep_continuation SOURCES test_sweep_continuation.c LIBS cilium_host
                 PkgConfig::CJSON TIMEOUT 600)
-# use_tls=0: LeakSanitizer's tracer crashed ("Tracer caught signal 11") in about half of the
-# runs while scanning the dynamic thread-local storage of the libraries PLplot's cairo driver
-# loads with dlopen (every check had passed; 0 of 4 runs with use_tls=0).
+# (CILIUM_TEST_LSAN's use_tls=0 first came from here: the tracer crashed in about half of this
+# test's runs, scanning the TLS of the libraries PLplot's cairo driver loads with dlopen.)
 set_tests_properties(test_sweep_continuation PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:use_tls=0")
+                     "${CILIUM_TEST_LSAN}")
