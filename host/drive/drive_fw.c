@@ -38,8 +38,8 @@ typedef struct {
     link_t l;
     int stop_sent, quit_sent, done; /* done: the firmware reported its stop (or quit) */
     int bringup_fails;
-    long quit_waits;
-    int torque_end; /* from the firmware's STOPPED / FAULT / quit line, -1 unknown */
+    uint64_t last_line_us; /* when the firmware's last line came (0: none yet) */
+    int torque_end;        /* from the firmware's STOPPED / FAULT / quit line, -1 unknown */
 } fw_t;
 
 /* Next line (without LF, CR dropped) into out, waiting up to timeout_ms; 1 got, 0 timeout,
@@ -238,17 +238,24 @@ static drive_tick_kind fw_next(drive_session *s, drive_input *in)
             link_send(&f->l, "quit");
             f->quit_sent = 1;
         }
+        if (!f->last_line_us)
+            f->last_line_us = bus_host_now_us();
         int r = link_line(&f->l, line, sizeof line, 5000);
         if (r < 0) {
             drive_session_stop(s, "port lost", "host link: %s", strerror(errno));
             return DRIVE_TICK_END;
         }
         if (r == 0) {
-            if (drive_signal_stop() && !(f->quit_sent && ++f->quit_waits > 20))
+            /* with a signal pending link_line returns early (to send stop or quit at once), so
+             * silence is measured from the last line, not counted in returns: the count (21
+             * returns after a quit) ran out within a second on partial lines under load,
+             * before the firmware's "OK quit" came */
+            if (drive_signal_stop() && bus_host_now_us() - f->last_line_us < 5000000u)
                 continue;
             drive_session_stop(s, "firmware silent", "%s", "no line for 5 s");
             return DRIVE_TICK_END;
         }
+        f->last_line_us = bus_host_now_us();
         if (!strncmp(line, "T ", 2)) {
             long k, t_ms, now_ms, aurad, goal, pos, vel, load, to, crc, lt;
             if (sscanf(line + 2, "%ld %ld %ld %ld %ld %ld %ld %ld %ld %ld %ld", &k, &t_ms, &now_ms,
@@ -327,6 +334,8 @@ static int fw_safe_stop(drive_session *s)
             break;
         if (r > 0 && (!strncmp(line, "STOPPED", 7) || !strncmp(line, "FAULT", 5)))
             return line_torque(line);
+        if (r > 0 && f->quit_sent && !strncmp(line, "OK quit", 7)) /* the quit came late */
+            return strstr(line, "torque=off") ? 0 : -1;
     }
     return -1;
 }
