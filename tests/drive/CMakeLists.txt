@@ -27,6 +27,11 @@ cilium_add_test(test_drive_firmware SOURCES test_drive_firmware.c LIBS cilium_ho
 target_include_directories(test_drive_firmware PRIVATE ${DRIVE_INC})
 set_tests_properties(test_drive_firmware PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
                      "${CILIUM_TEST_LSAN}")
+# --via firmware against a scripted firmware (no QEMU): a slow answer to quit after two signals
+cilium_add_test(test_drive_fw_quit SOURCES test_drive_fw_quit.c LIBS cilium_host PkgConfig::CJSON
+                TIMEOUT 60)
+target_include_directories(test_drive_fw_quit PRIVATE ${DRIVE_INC})
+set_tests_properties(test_drive_fw_quit PROPERTIES ENVIRONMENT "${CILIUM_TEST_LSAN}")
 # the drive with a sweep scene (commanded angle against the sweep's closed form) and a
 # sampled scene refused --via firmware
 if(Python3_EXECUTABLE)
