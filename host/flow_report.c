@@ -519,6 +519,24 @@ static double blake_mean(const flow_setup *fs, const flow_table *tb, size_t p0, 
     return q;
 }
 
+/* The period means of Blake's flux over the even and the odd samples alone (q[2]): their
+ * difference indicates how well the samples resolve the mean (a hinge locking makes the rates
+ * jump, and a mean over samples then converges only like 1 / samples). */
+static void blake_halves(const flow_setup *fs, const flow_table *tb, const double *e, double q[2],
+                         double *mean_abs)
+{
+    size_t n3 = 3 * tb->M, cnt[2] = { 0, 0 };
+    q[0] = q[1] = *mean_abs = 0.0;
+    for (size_t j = 0; j < tb->ns; j++) {
+        double v = flow_flux_blake(&fs->fluid, tb->M, tb->y + j * n3, tb->f + j * n3, e);
+        q[j % 2] += v;
+        *mean_abs += fabs(v) / (double)tb->ns;
+        cnt[j % 2]++;
+    }
+    for (int h = 0; h < 2; h++)
+        q[h] = cnt[h] ? q[h] / (double)cnt[h] : NAN;
+}
+
 /* mu Q^2 / (P L^3), or NAN when P is not positive. */
 static double efficiency_of(const flow_setup *fs, double Q, double P)
 {
@@ -531,7 +549,7 @@ static void add_finite(cJSON *o, const char *name, double v)
         cJSON_AddNumberToObject(o, name, v);
 }
 
-static int write_pumping(flow_report *r, out_dir *od, cJSON *js, cJSON *met, FILE *log)
+static int write_pumping(flow_report *r, out_dir *od, cJSON *js, cJSON *met, cJSON *warn, FILE *log)
 {
     const flow_setup *fs = &r->fs;
     const flow_recorder *rec = &r->rec;
@@ -601,6 +619,33 @@ static int write_pumping(flow_report *r, out_dir *od, cJSON *js, cJSON *met, FIL
     double Qpc = Qb / (double)K, effpc = efficiency_of(fs, Qpc, P / (double)K);
     cJSON_AddItemToObject(js, "direction", cJSON_CreateDoubleArray(e, 3));
     cJSON_AddNumberToObject(js, "flux", Qb);
+    double qh[2], qabs;
+    blake_halves(fs, tb, e, qh, &qabs);
+    double gap = fabs(qh[0] - qh[1]), spread = gap / fmax(fabs(Qb), 1e-300);
+    if (isfinite(gap)) {
+        cJSON *sp = cJSON_AddObjectToObject(js, "flux_sampling");
+        cJSON_AddNumberToObject(sp, "samples", (double)tb->ns);
+        cJSON_AddNumberToObject(sp, "even_samples", qh[0]);
+        cJSON_AddNumberToObject(sp, "odd_samples", qh[1]);
+        cJSON_AddNumberToObject(sp, "relative_spread", spread);
+        cJSON_AddNumberToObject(sp, "mean_abs_flux", qabs);
+        cJSON_AddStringToObject(sp, "meaning",
+                                "the flux's period mean over the even and the odd samples alone: "
+                                "their difference relative to flux indicates the sampling's "
+                                "error of flux; mean_abs_flux the mean of |instantaneous flux| "
+                                "(docs/flow.md section 4)");
+        /* (a mean near zero, as of a symmetric beat, is judged against the instantaneous
+         * flux's size instead) */
+        if (spread > 0.05 && gap > 1e-6 * qabs) {
+            char w[300];
+            snprintf(w, sizeof w,
+                     "pumping: the flux's period mean over the even and the odd samples differ by "
+                     "%.1f %%: the %zu samples a period do not resolve it (raise "
+                     "run.samples_per_period)",
+                     100 * spread, tb->ns);
+            cJSON_AddItemToArray(warn, cJSON_CreateString(w));
+        }
+    }
     cJSON *ck = cJSON_AddObjectToObject(js, "flux_check");
     cJSON_AddNumberToObject(ck, "samples", (double)nc);
     cJSON_AddNumberToObject(ck, "position", xc);
@@ -695,7 +740,8 @@ int flow_report_write(flow_report *r, out_dir *od, cJSON *sum, cJSON *met, cJSON
         rc = 1;
     if (fs->tracers && write_tracers(r, od, cJSON_AddObjectToObject(sum, "tracers"), met, log))
         rc = 1;
-    if (fs->pumping && write_pumping(r, od, cJSON_AddObjectToObject(sum, "pumping"), met, log))
+    if (fs->pumping &&
+        write_pumping(r, od, cJSON_AddObjectToObject(sum, "pumping"), met, warn, log))
         rc = 1;
     return rc;
 }

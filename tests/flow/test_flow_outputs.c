@@ -1,7 +1,10 @@
 /* test_flow_outputs: `cilium sim` with the outputs flow, tracers and pumping (in-process):
  * the files listed in summary.json, one header name per CSV column and the rows the grid and
  * the seeds imply, the one-way coupling stated under rft, the flux computed two ways agreeing
- * above a wall, a one-way boundary stated as such; and the refusals of the flow keys (exit 2,
+ * above a wall, a one-way boundary stated as such; the sampling indicator of the flux (the
+ * means over the even and the odd samples: they average to the flux; for the hinged beat, whose
+ * rates jump, they differ, less with more samples, and a warning says so; a symmetric elastic
+ * beat, whose mean flux is zero, gives no warning); and the refusals of the flow keys (exit 2,
  * the key path in the message). */
 #include "cmd_sim_test.h"
 
@@ -125,6 +128,62 @@ int main(void)
         CHECK(cJSON_IsNumber(p) && p->valuedouble > 0);
         const cJSON *c = get(s, "flow", "coupling");
         CHECK(cJSON_IsString(c) && strstr(c->valuestring, "consistent"));
+        cJSON_Delete(s);
+    }
+
+    /* the flux's sampling indicator: 16 and 256 samples a period of the hinged beat */
+    double spread[2] = { NAN, NAN };
+    int warned[2] = { 0, 0 };
+    const char *spp[2] = { NULL, "run.samples_per_period=256" };
+    for (int k = 0; k < 2; k++) {
+        char out[8];
+        snprintf(out, sizeof out, "o4%d", k);
+        CHECK_EQ(cst_run(dir, "wall.json", spp[k], NULL, out), 0);
+        s = cst_summary(dir, out);
+        if (!CHECK(s != NULL))
+            continue;
+        const cJSON *q = get(s, "pumping", "flux"), *sp = get(s, "pumping", "flux_sampling");
+        const cJSON *ev = cJSON_GetObjectItemCaseSensitive(sp, "even_samples"),
+                    *od = cJSON_GetObjectItemCaseSensitive(sp, "odd_samples"),
+                    *rs = cJSON_GetObjectItemCaseSensitive(sp, "relative_spread");
+        if (CHECK(cJSON_IsNumber(q) && cJSON_IsNumber(ev) && cJSON_IsNumber(od) &&
+                  cJSON_IsNumber(rs))) {
+            CHECK(fabs(0.5 * (ev->valuedouble + od->valuedouble) - q->valuedouble) <
+                  1e-12 * fabs(q->valuedouble));
+            spread[k] = rs->valuedouble;
+        }
+        const cJSON *w;
+        cJSON_ArrayForEach(w, cJSON_GetObjectItemCaseSensitive(s, "warnings"))
+        {
+            if (cJSON_IsString(w) && strstr(w->valuestring, "pumping") &&
+                strstr(w->valuestring, "run.samples_per_period"))
+                warned[k] = 1;
+        }
+        cJSON_Delete(s);
+    }
+    printf("pumping: even and odd samples' flux apart by %.3g (16 samples), %.3g (256)\n",
+           spread[0], spread[1]);
+    CHECK(spread[0] > 0.5 && warned[0]);
+    CHECK(spread[1] < spread[0] / 8);
+    /* a symmetric elastic beat about the wall's normal pumps nothing: no warning */
+    CHECK_EQ(cst_run(dir, "wall.json", "filament.stiffness={\"law\":\"uniform\",\"E\":0.0005}",
+                     "filament.limits=null", "o5"),
+             0);
+    s = cst_summary(dir, "o5");
+    if (CHECK(s != NULL)) {
+        int w5 = 0;
+        const cJSON *w;
+        cJSON_ArrayForEach(w, cJSON_GetObjectItemCaseSensitive(s, "warnings"))
+        {
+            if (cJSON_IsString(w) && strstr(w->valuestring, "pumping"))
+                w5 = 1;
+        }
+        const cJSON *q = get(s, "pumping", "flux"),
+                    *ma = cJSON_GetObjectItemCaseSensitive(get(s, "pumping", "flux_sampling"),
+                                                           "mean_abs_flux");
+        CHECK(cJSON_IsNumber(q) && cJSON_IsNumber(ma) &&
+              fabs(q->valuedouble) < 1e-6 * ma->valuedouble);
+        CHECK(!w5);
         cJSON_Delete(s);
     }
 
