@@ -1,13 +1,16 @@
 /* flowtest.h: helpers of tests/flow (header-only, static): the rig's scene as a model, a run
- * recorded into a flow table. */
+ * recorded into a flow table, a fluid of given blobs (free space, or the model's wall), the
+ * largest difference of two arrays. */
 #ifndef CILIUM_FLOWTEST_H
 #define CILIUM_FLOWTEST_H
 
 #include "flow.h"
 #include "scene.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #define FT_PI 3.14159265358979323846
 
@@ -52,6 +55,40 @@ static inline int ft_record(const sim_model *m, double eps, int sub, flow_table 
     }
     flow_recorder_free(&r);
     return rc;
+}
+
+/* Free space: blobs of size eps in viscosity mu. */
+static inline flow_fluid ft_free_fluid(double eps, double mu)
+{
+    flow_fluid fl;
+    memset(&fl, 0, sizeof fl);
+    fl.eps = eps;
+    fl.mu = mu;
+    return fl;
+}
+
+/* The model's blobs and viscosity, in free space. */
+static inline flow_fluid ft_model_fluid(const sim_model *m)
+{
+    return ft_free_fluid(m->hydro.eps, m->hydro.mu);
+}
+
+/* The model's blobs and viscosity above its no-slip wall. */
+static inline flow_fluid ft_wall_fluid(const sim_model *m)
+{
+    flow_fluid fl = ft_model_fluid(m);
+    fl.kind = FLOW_B_WALL;
+    fl.plane = m->hydro.wall;
+    return fl;
+}
+
+/* max_i |a_i - b_i| */
+static inline double ft_maxdiff(const double *a, const double *b, size_t n)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < n; i++)
+        m = fmax(m, fabs(a[i] - b[i]));
+    return m;
 }
 
 #endif

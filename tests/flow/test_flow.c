@@ -10,19 +10,10 @@
 
 #include <string.h>
 
-static flow_fluid free_fluid(double eps, double mu)
-{
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = eps;
-    fl.mu = mu;
-    return fl;
-}
-
 static void test_single(void)
 {
     double mu = 1.3, eps = 0.01, F[3] = { 0.3, -0.7, 0.2 }, y[3] = { 0.1, 0.2, -0.3 };
-    flow_fluid fl = free_fluid(eps, mu);
+    flow_fluid fl = ft_free_fluid(eps, mu);
     double err[2];
     double dir[3] = { 0.48, 0.6, 0.64 };
     for (int k = 0; k < 2; k++) {
@@ -53,7 +44,7 @@ static void test_single(void)
 static void test_boundaries(void)
 {
     double p[3] = { 0.2, -0.1, 0.05 }, n[3] = { 0.3, 1.0, -0.4 };
-    flow_fluid fl = free_fluid(0.05, 1.0);
+    flow_fluid fl = ft_free_fluid(0.05, 1.0);
     hydro_wall_plane(&fl.plane, p, n);
     const double *nn = fl.plane.n;
     /* forces above the plane */
@@ -191,7 +182,7 @@ static void test_far_field(void)
         sim_model_free(&m);
         return;
     }
-    flow_fluid fl = free_fluid(m.hydro.eps, m.hydro.mu);
+    flow_fluid fl = ft_free_fluid(m.hydro.eps, m.hydro.mu);
     double Fm[3] = { 0, 0, 0 };
     for (size_t j = 0; j < tb.ns; j++)
         for (size_t k = 0; k < tb.M; k++)
@@ -260,7 +251,7 @@ static void test_fast_sum(void)
         seed = seed * 1664525u + 1013904223u;
         x[k] = 2.0 * (double)(seed >> 8) / 16777216.0;
     }
-    flow_fluid fl = free_fluid(0.07, 0.9);
+    flow_fluid fl = ft_free_fluid(0.07, 0.9);
     double p0[3] = { 0, 0, 0 }, n0[3] = { 0.1, 0.2, 1.0 };
     hydro_wall_plane(&fl.plane, p0, n0);
     double worst = 0.0;

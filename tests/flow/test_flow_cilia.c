@@ -119,17 +119,6 @@ static int run_checked(const sim_model *m, double eps, int sub, checker *c, flow
     return rc;
 }
 
-static flow_fluid wall_fluid(const sim_model *m)
-{
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m->hydro.eps;
-    fl.mu = m->hydro.mu;
-    fl.kind = FLOW_B_WALL;
-    fl.plane = m->hydro.wall;
-    return fl;
-}
-
 static double mean_blake(const flow_fluid *fl, const flow_table *tb, const double *e)
 {
     double q = 0.0;
@@ -149,7 +138,7 @@ static void stokeslet_bookkeeping(void)
     checker c;
     flow_table tb;
     if (CHECK(run_checked(&m, m.hydro.eps, 2, &c, &tb) == 0)) {
-        flow_fluid fl = wall_fluid(&m);
+        flow_fluid fl = ft_wall_fluid(&m);
         printf("rig, 3 cilia 1.5 L apart, lag 0.6 rad: per sample, pin forces %.2g of %.3g N, "
                "power - dissipation %.2g of %.3g W (%d samples)\n",
                c.force_err, c.force_scale, c.power_err, c.power_scale, c.samples);
@@ -189,7 +178,7 @@ static void stokeslet_superposition(void)
         sim_model_free(&m1);
         return;
     }
-    flow_fluid fl = wall_fluid(&m1);
+    flow_fluid fl = ft_wall_fluid(&m1);
     double q1 = mean_blake(&fl, &t1, e);
     printf("lone cilium: flux %.8g m^3/s (%zu points)\n", q1, t1.M);
     CHECK(q1 > 0);
@@ -280,7 +269,7 @@ static void stokeslet_out_of_plane(void)
         sim_model_free(&m1);
         return;
     }
-    flow_fluid fl = wall_fluid(&m1);
+    flow_fluid fl = ft_wall_fluid(&m1);
     /* probes near the lone cilium (its base at the origin), and the same beside z = D */
     enum { NP = 3 };
     const double probe[3 * NP] = { 0.03, 0.03, 0.0, 0.02, 0.05, 0.01, -0.01, 0.04, -0.015 };

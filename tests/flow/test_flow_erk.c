@@ -45,14 +45,6 @@ static int rk4(const flow_fluid *fl, const flow_table *tb, size_t P, double *x, 
     return 0;
 }
 
-static double maxdiff(const double *a, const double *b, size_t n)
-{
-    double m = 0.0;
-    for (size_t i = 0; i < n; i++)
-        m = fmax(m, fabs(a[i] - b[i]));
-    return m;
-}
-
 enum { NP = 3, BEATS = 2 };
 static const double seeds[3 * NP] = { 0.03, 0.05, 0.0, 0.08, -0.02, 0.005, 0.02, 0.1, -0.01 };
 
@@ -67,10 +59,7 @@ static void test_rig(void)
         sim_model_free(&m);
         return;
     }
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m.hydro.eps;
-    fl.mu = m.hydro.mu;
+    flow_fluid fl = ft_model_fluid(&m);
     /* the reference and its own convergence */
     double r4[3 * NP], r8[3 * NP], r16[3 * NP];
     memcpy(r4, seeds, sizeof r4);
@@ -79,8 +68,8 @@ static void test_rig(void)
     CHECK(rk4(&fl, &tb, NP, r4, BEATS, 4) == 0);
     CHECK(rk4(&fl, &tb, NP, r8, BEATS, 8) == 0);
     CHECK(rk4(&fl, &tb, NP, r16, BEATS, 16) == 0);
-    double e4 = maxdiff(r4, r8, 3 * NP), e8 = maxdiff(r8, r16, 3 * NP);
-    double moved = maxdiff(r16, seeds, 3 * NP);
+    double e4 = ft_maxdiff(r4, r8, 3 * NP), e8 = ft_maxdiff(r8, r16, 3 * NP);
+    double moved = ft_maxdiff(r16, seeds, 3 * NP);
     printf("RK4 with 4, 8, 16 steps per table interval: differences %.2g, %.2g m (ratio %.1f: "
            "fourth order 16); the tracers moved up to %.3g m in %d beats\n",
            e4, e8, e4 / e8, moved, BEATS);
@@ -98,7 +87,7 @@ static void test_rig(void)
             flow_tracer_opts o = { tol, tol * 1e-3, 0, 0, meth[a] };
             char msg[200];
             CHECK(flow_tracers(&fl, &tb, NP, seeds, 2, ts, xs, &o, msg, sizeof msg) == 0);
-            err[a][k] = maxdiff(xs + 3 * NP, r16, 3 * NP);
+            err[a][k] = ft_maxdiff(xs + 3 * NP, r16, 3 * NP);
             steps[a][k] = o.steps;
         }
     for (int a = 0; a < 2; a++)
@@ -121,10 +110,7 @@ static void test_rig(void)
  * azimuth (the closed form), with the explicit method. */
 static void test_stokeslet_paths(void)
 {
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = 0.1;
-    fl.mu = 1.0;
+    flow_fluid fl = ft_free_fluid(0.1, 1.0);
     flow_table tb;
     CHECK(flow_table_alloc(&tb, 1, 1, 0.0, 1.0) == 0);
     tb.f[2] = 8 * FT_PI;

@@ -25,12 +25,7 @@ int main(void)
         sim_model_free(&m);
         return test_summary();
     }
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m.hydro.eps;
-    fl.mu = m.hydro.mu;
-    fl.kind = FLOW_B_WALL;
-    fl.plane = m.hydro.wall;
+    flow_fluid fl = ft_wall_fluid(&m);
     double e[3] = { 1, 0, 0 }, c1[3] = { 0.18, 0.0, 0.0 }, c2[3] = { -0.12, 0.03, 0.01 };
     double qb = 0, qi = 0, qi2 = 0, worst = 0, worst2 = 0, worst_coarse = 0, scale = 0;
     size_t n3 = 3 * tb.M;

@@ -69,14 +69,6 @@ static int run_record(const sim_model *m, const double *alpha0, double T_run, si
     return rc;
 }
 
-static double maxdiff(const double *a, const double *b, size_t n)
-{
-    double m = 0.0;
-    for (size_t i = 0; i < n; i++)
-        m = fmax(m, fabs(a[i] - b[i]));
-    return m;
-}
-
 enum { NP = 3, NJ = 3 };
 static const double seeds[3 * NP] = { 0.03, 0.05, 0.0, 0.08, -0.02, 0.005, 0.02, 0.1, -0.01 };
 
@@ -156,7 +148,7 @@ static int forward_back(const char *const *ov, size_t nov, double beats, double 
     double fm = 0.0, fd = 0.0;
     size_t n3 = 3 * fw.M;
     for (size_t k = 0; !rc && k <= ns; k++) {
-        res->path = fmax(res->path, maxdiff(abw + k * NJ, afw + (ns - k) * NJ, NJ));
+        res->path = fmax(res->path, ft_maxdiff(abw + k * NJ, afw + (ns - k) * NJ, NJ));
         for (size_t i = 0; i < n3; i++) {
             fm = fmax(fm, fabs(fw.f[k * n3 + i]));
             fd = fmax(fd, fabs(bw.f[k * n3 + i] + fw.f[(ns - k) * n3 + i]));
@@ -166,10 +158,7 @@ static int forward_back(const char *const *ov, size_t nov, double beats, double 
         res->locked_rev += modes_rev[j] != FIL_FREE;
     res->forces = fd / fm;
     res->antisym = fmax(as[0], as[1]);
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m.hydro.eps;
-    fl.mu = m.hydro.mu;
+    flow_fluid fl = ft_model_fluid(&m);
     /* the tracers: forward from the seeds, then on the reversed run from where they got to */
     double ts[2] = { 0.0, T_end }, xf[2 * 3 * NP], xb[2 * 3 * NP];
     flow_tracer_opts o = { tol, tol * 1e-3, 0, 0, FLOW_TRACER_ADAMS };

@@ -12,10 +12,7 @@
 
 static void test_stokeslet_paths(void)
 {
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = 0.1;
-    fl.mu = 1.0;
+    flow_fluid fl = ft_free_fluid(0.1, 1.0);
     flow_table tb;
     CHECK(flow_table_alloc(&tb, 1, 1, 0.0, 1.0) == 0);
     tb.f[2] = 8 * FT_PI; /* F along z: u ~ 1/r */
@@ -59,14 +56,6 @@ static int drift(const flow_fluid *fl, const flow_table *tb, size_t P, const dou
     return rc;
 }
 
-static double maxdiff(const double *a, const double *b, size_t n)
-{
-    double m = 0.0;
-    for (size_t i = 0; i < n; i++)
-        m = fmax(m, fabs(a[i] - b[i]));
-    return m;
-}
-
 static double maxabs(const double *a, size_t n)
 {
     double m = 0.0;
@@ -89,16 +78,13 @@ static void test_drift_convergence(void)
         sim_model_free(&m);
         return;
     }
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m.hydro.eps;
-    fl.mu = m.hydro.mu;
+    flow_fluid fl = ft_model_fluid(&m);
     double d[4][3 * NP];
     double tol[4] = { 1e-3, 1e-5, 1e-7, 1e-10 };
     for (int k = 0; k < 4; k++)
         CHECK(drift(&fl, &tb, NP, seeds, 1, tol[k], d[k]) == 0);
-    double e0 = maxdiff(d[0], d[3], 3 * NP), e1 = maxdiff(d[1], d[3], 3 * NP),
-           e2 = maxdiff(d[2], d[3], 3 * NP), s = maxabs(d[3], 3 * NP);
+    double e0 = ft_maxdiff(d[0], d[3], 3 * NP), e1 = ft_maxdiff(d[1], d[3], 3 * NP),
+           e2 = ft_maxdiff(d[2], d[3], 3 * NP), s = maxabs(d[3], 3 * NP);
     printf("drift per beat (max %.3g m): differences to rtol 1e-10: %.2g, %.2g, %.2g at rtol 1e-3, "
            "1e-5, 1e-7\n",
            s, e0, e1, e2);
@@ -111,7 +97,7 @@ static void test_drift_convergence(void)
     double d2[3 * NP], d4[3 * NP];
     CHECK(drift(&fl, &t2, NP, seeds, 1, 1e-10, d2) == 0);
     CHECK(drift(&fl, &t4, NP, seeds, 1, 1e-10, d4) == 0);
-    double a = maxdiff(d4, d2, 3 * NP), b = maxdiff(d2, d[3], 3 * NP);
+    double a = ft_maxdiff(d4, d2, 3 * NP), b = ft_maxdiff(d2, d[3], 3 * NP);
     printf("drift against the samples per period: |10 - 20| %.3g, |20 - 40| %.3g (ratio %.2f)\n", a,
            b, a / b);
     CHECK(b < a);
@@ -139,15 +125,12 @@ static void test_reversibility(void)
         sim_model_free(&m);
         return;
     }
-    flow_fluid fl;
-    memset(&fl, 0, sizeof fl);
-    fl.eps = m.hydro.eps;
-    fl.mu = m.hydro.mu;
+    flow_fluid fl = ft_model_fluid(&m);
     double ts[3] = { 0.0, 0.25 * tb.T, 0.5 * tb.T }, xs[3][3 * NP];
     flow_tracer_opts o = { 1e-10, 1e-13, 0, 0, FLOW_TRACER_ADAMS };
     char err[200];
     CHECK(flow_tracers(&fl, &tb, NP, seeds, 3, ts, xs[0], &o, err, sizeof err) == 0);
-    double out = maxdiff(xs[1], seeds, 3 * NP), back = maxdiff(xs[2], seeds, 3 * NP);
+    double out = ft_maxdiff(xs[1], seeds, 3 * NP), back = ft_maxdiff(xs[2], seeds, 3 * NP);
     printf("reciprocal stroke: tracers %.3g m out at the turn, %.2g m from the start after it\n",
            out, back);
     CHECK(out > 1e-3);
@@ -165,9 +148,9 @@ static void test_reversibility(void)
         return;
     }
     CHECK(flow_tracers(&fl, &tb, NP, seeds, 3, ts, xs[0], &o, err, sizeof err) == 0);
-    double hinge = maxdiff(xs[2], seeds, 3 * NP);
+    double hinge = ft_maxdiff(xs[2], seeds, 3 * NP);
     printf("locking hinges: %.3g m from the start after the same half period\n", hinge);
-    CHECK(hinge > 1e-2 * maxdiff(xs[1], seeds, 3 * NP));
+    CHECK(hinge > 1e-2 * ft_maxdiff(xs[1], seeds, 3 * NP));
     flow_table_free(&tb);
     sim_model_free(&m);
 }
