@@ -1,11 +1,14 @@
 /* ciliatest.h: helpers of the several-cilia tests (header-only, static): an observer that
  * checks every cilium's power balance M_act dtheta0 = D + sum m_i dalpha_i at each sample and
  * that the total dissipation stays non-negative; the interaction of a second filament d away
- * along x with the first, and the log-log slope of two such measures. */
+ * along x with the first, and the log-log slope of two such measures; the hinged elastic
+ * filament of the power-balance tests. */
 #ifndef CILIUM_CILIATEST_H
 #define CILIUM_CILIATEST_H
 
 #include "hydro_cilia.h"
+#include "hydrotest.h"
+#include "links/simtest.h"
 #include "sim.h"
 #include "test.h"
 
@@ -82,6 +85,26 @@ static inline double ciliatest_interaction(sim_model *m, double d)
 static inline double ciliatest_slope(double d0, double e0, double d1, double e1)
 {
     return log(e1 / e0) / log(d1 / d0);
+}
+
+/* The power-balance tests' filament: links links of the unit filament, the tanh-secant law
+ * (E_L 1e-2, E_R 2e-3) with event stops at +-0.5 rad, driven about pi/2 with amplitude 0.5 for
+ * one period of `samples` samples, in Stokeslets of size 0.03 in viscosity 1. */
+static inline void ciliatest_hinged_model(sim_model *m, size_t links, int samples)
+{
+    simtest_model(m, links, 1.0);
+    m->fil.law.kind = FIL_LAW_TANH_SECANT;
+    m->fil.law.E_L = 1e-2;
+    m->fil.law.E_R = 2e-3;
+    m->fil.limits = FIL_LIMITS_EVENTS;
+    m->fil.alpha_min = -0.5;
+    m->fil.alpha_max = 0.5;
+    fil_model_prepare(&m->fil);
+    m->drive.centre = SIMTEST_PI / 2;
+    m->drive.amplitude = 0.5;
+    m->periods = 1;
+    m->samples_per_period = samples;
+    ht_stokes(m, 0.03, 1.0);
 }
 
 #endif

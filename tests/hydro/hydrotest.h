@@ -1,13 +1,19 @@
 /* hydrotest.h: helpers of tests/hydro (header-only, static): surface discretisations of a
  * sphere and a prolate spheroid, rigid-body resistance by regularised Stokeslets, Gauss-Legendre
- * nodes for the flux integrals. */
+ * nodes for the flux integrals, a model's Stokeslet fluid switched on, a scene refused with a
+ * message naming a key path. */
 #ifndef CILIUM_HYDROTEST_H
 #define CILIUM_HYDROTEST_H
 
 #include "hydro.h"
+#include "scene.h"
+#include "sim.h"
+#include "test.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #define HT_PI 3.14159265358979323846
 
@@ -107,6 +113,29 @@ static inline void ht_gauss(int n, double *t, double *w)
         t[i] = z;
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }
+}
+
+/* Regularised Stokeslets of size (and contact distance) a in viscosity mu; the discretisation
+ * and the rest of m->hydro are left as they are. */
+static inline void ht_stokes(sim_model *m, double a, double mu)
+{
+    m->hydro.on = 1;
+    m->hydro.eps = a;
+    m->hydro.mu = mu;
+    m->hydro.contact = a;
+}
+
+/* The scene text (named name) with the overrides ov [n] is refused, the message naming path. */
+static inline void ht_refused(const char *name, const char *text, const char *const *ov, size_t n,
+                              const char *path)
+{
+    char err[600];
+    cJSON *t = scene_parse(name, text, ov, n, err, sizeof err);
+    int ok = t == NULL && strstr(err, path) != NULL;
+    if (!ok)
+        fprintf(stderr, "expected a refusal naming %s, got: %s\n", path, t ? "(accepted)" : err);
+    CHECK(ok);
+    cJSON_Delete(t);
 }
 
 #endif

@@ -13,6 +13,7 @@
 #include "hydro_cilia.h"
 #include "scene.h"
 #include "ciliatest.h"
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
@@ -30,14 +31,6 @@
 #ifndef CILIA_SANITIZED
 #define CILIA_SANITIZED 0
 #endif
-
-static void set_stokes(sim_model *m, double a, double mu)
-{
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
-}
 
 /* the viscosity whose slender-body C_N of the unit filament at radius 0.02 is 1 (the RFT model's
  * c_n of simtest_model, whose Newton matrix the integrator uses) */
@@ -66,7 +59,7 @@ static void test_identical(void)
 {
     sim_model m;
     simtest_rig(&m, FIL_LIMITS_EVENTS, 0.0);
-    set_stokes(&m, 0.002, 1.4);
+    ht_stokes(&m, 0.002, 1.4);
     int ok = 1, n = 0;
     for (int wall = 0; wall < 2; wall++) {
         if (wall) {
@@ -146,7 +139,7 @@ static void test_gmres(void)
     m.fil.alpha_min = -1.0;
     m.fil.alpha_max = 1.0;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 3;
     const double p[3] = { 0.0, -0.03, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
@@ -226,7 +219,7 @@ static void test_far_field(void)
 {
     sim_model m;
     simtest_model(&m, 6, 1.0);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 3;
     /* free space */
     static const double ds[] = { 2, 4, 8, 16, 32, 64 };
@@ -300,7 +293,7 @@ static void test_lone(void)
 {
     sim_model m;
     simtest_model(&m, 6, 1.0);
-    set_stokes(&m, 0.02, MU_02);
+    ht_stokes(&m, 0.02, MU_02);
     m.hydro.resolution = 2;
     m.hydro.quadrature = 3; /* the interaction, not the quadrature, is under test */
     m.fil.law.E = 0.01;
@@ -337,21 +330,9 @@ static void test_lone(void)
 static void test_power(void)
 {
     sim_model m;
-    simtest_model(&m, 6, 1.0);
-    m.fil.law.kind = FIL_LAW_TANH_SECANT;
-    m.fil.law.E_L = 1e-2;
-    m.fil.law.E_R = 2e-3;
-    m.fil.limits = FIL_LIMITS_EVENTS;
-    m.fil.alpha_min = -0.5;
-    m.fil.alpha_max = 0.5;
-    fil_model_prepare(&m.fil);
-    m.drive.centre = SIMTEST_PI / 2;
-    m.periods = 1;
-    m.samples_per_period = 48;
-    set_stokes(&m, 0.03, 1.0);
+    ciliatest_hinged_model(&m, 6, 48);
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
-    m.drive.amplitude = 0.5;
     sim_cilium c[3] = { cil(0.0, 0.0, 0.0, 0.0), cil(0.6, 0.0, 0.0, 0.5), cil(1.2, 0.0, 0.0, 1.0) };
     CHECK(sim_model_set_cilia(&m, c, 3) == 0);
     sim_data *d = sim_data_new(&m);
@@ -381,7 +362,7 @@ static void test_contact(void)
     simtest_model(&m, 5, 1.2);
     m.fil.law.E = 0.05;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, MU_02);
+    ht_stokes(&m, 0.02, MU_02);
     m.hydro.resolution = 2;
     m.hydro.quadrature = 3;
     m.drive.centre = SIMTEST_PI / 2;
@@ -434,13 +415,7 @@ static const char *const row_scene =
 
 static void scene_refused(const char *const *ov, size_t n, const char *path)
 {
-    char err[600];
-    cJSON *t = scene_parse("c.json", row_scene, ov, n, err, sizeof err);
-    int ok = t == NULL && strstr(err, path) != NULL;
-    if (!ok)
-        fprintf(stderr, "expected a refusal naming %s, got: %s\n", path, t ? "(accepted)" : err);
-    CHECK(ok);
-    cJSON_Delete(t);
+    ht_refused("c.json", row_scene, ov, n, path);
 }
 
 static void test_scene(void)

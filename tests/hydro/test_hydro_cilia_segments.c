@@ -13,18 +13,17 @@
  *   (free space), and at random states of three cilia by a wall with locked joints. */
 #include "hydro_cilia.h"
 #include "ciliatest.h"
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
 #include <stdio.h>
 #include <string.h>
 
+/* Stokeslets (ht_stokes) with segments */
 static void set_stokes(sim_model *m, double a, double mu)
 {
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
+    ht_stokes(m, a, mu);
     m->hydro.discretisation = HYDRO_SEGMENTS;
 }
 
@@ -272,19 +271,8 @@ static void test_far_field(void)
 static void test_power(void)
 {
     sim_model m;
-    simtest_model(&m, 4, 1.0);
-    m.fil.law.kind = FIL_LAW_TANH_SECANT;
-    m.fil.law.E_L = 1e-2;
-    m.fil.law.E_R = 2e-3;
-    m.fil.limits = FIL_LIMITS_EVENTS;
-    m.fil.alpha_min = -0.5;
-    m.fil.alpha_max = 0.5;
-    fil_model_prepare(&m.fil);
-    m.drive.centre = SIMTEST_PI / 2;
-    m.drive.amplitude = 0.5;
-    m.periods = 1;
-    m.samples_per_period = 24;
-    set_stokes(&m, 0.03, 1.0);
+    ciliatest_hinged_model(&m, 4, 24);
+    m.hydro.discretisation = HYDRO_SEGMENTS;
     m.hydro.resolution = 2;
     /* free space: the wall's segment images (integrated by panels) cost ten times more per solve;
      * the balance by the wall at fixed states below */

@@ -21,20 +21,13 @@
 #include "hydro_cilia.h"
 #include "scene.h"
 #include "ciliatest.h"
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
 #include <lapacke.h>
 #include <stdio.h>
 #include <string.h>
-
-static void set_stokes(sim_model *m, double a, double mu)
-{
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
-}
 
 #define MU_02 (5.10517018598809 / (4.0 * SIMTEST_PI))
 
@@ -108,7 +101,7 @@ static void test_lone(void)
     m.fil.alpha_min = -1.0;
     m.fil.alpha_max = 1.0;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 3;
     enum { NJ = 4, W = NJ + 4 };
     double worst = 0.0, fz = 0.0;
@@ -179,7 +172,7 @@ static void test_across(void)
 {
     sim_model m;
     simtest_model(&m, 6, 1.0);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 3;
     static const double ds[] = { 0.5, 2, 8, 32, 64 };
     double e[5], ew[5];
@@ -228,7 +221,7 @@ static void test_symmetry(void)
     simtest_model(&m, 5, 1.0);
     m.fil.law.E = 0.02;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, MU_02);
+    ht_stokes(&m, 0.02, MU_02);
     m.hydro.resolution = 2;
     m.hydro.quadrature = 3;
     m.rtol = 1e-8;
@@ -265,7 +258,7 @@ static void test_symmetry(void)
     simtest_model(&ml, 5, 1.0);
     ml.fil.law.E = 0.02;
     fil_model_prepare(&ml.fil);
-    set_stokes(&ml, 0.02, MU_02);
+    ht_stokes(&ml, 0.02, MU_02);
     ml.hydro = m.hydro;
     ml.rtol = m.rtol;
     ml.atol = m.atol;
@@ -315,7 +308,7 @@ static void test_gmres(void)
     m.fil.alpha_min = -1.0;
     m.fil.alpha_max = 1.0;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.quadrature = 3;
     const double p[3] = { 0.0, -0.03, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
@@ -363,7 +356,7 @@ static void test_spd(void)
 {
     sim_model m;
     simtest_model(&m, 4, 1.0);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 4;
     const double p[3] = { 0.0, -0.03, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     enum { K = 3, N = 4, NK = K * N };
@@ -416,19 +409,7 @@ static void test_spd(void)
 static void test_power(void)
 {
     sim_model m;
-    simtest_model(&m, 4, 1.0);
-    m.fil.law.kind = FIL_LAW_TANH_SECANT;
-    m.fil.law.E_L = 1e-2;
-    m.fil.law.E_R = 2e-3;
-    m.fil.limits = FIL_LIMITS_EVENTS;
-    m.fil.alpha_min = -0.5;
-    m.fil.alpha_max = 0.5;
-    fil_model_prepare(&m.fil);
-    m.drive.centre = SIMTEST_PI / 2;
-    m.drive.amplitude = 0.5;
-    m.periods = 1;
-    m.samples_per_period = 24;
-    set_stokes(&m, 0.03, 1.0);
+    ciliatest_hinged_model(&m, 4, 24);
     m.hydro.resolution = 2;
     m.hydro.quadrature = 3; /* the balance, not the quadrature, is under test */
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
@@ -465,7 +446,7 @@ static sim_status swing(double dz, char *msg, size_t len, double *period)
     simtest_model(&m, 5, 1.2);
     m.fil.law.E = 0.05;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, MU_02);
+    ht_stokes(&m, 0.02, MU_02);
     m.hydro.resolution = 2;
     m.hydro.quadrature = 3;
     m.drive.centre = SIMTEST_PI / 2;
@@ -496,7 +477,7 @@ static void test_contact(void)
     /* the check itself: straight cilia crossing in projection, planes dz apart */
     sim_model m;
     simtest_model(&m, 2, 1.0);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.resolution = 2;
     double base[4] = { 0.0, 0.0, 0.5, 0.0 }, th[2] = { 1.0, 2.1 }, dth[2] = { 1.0, 1.0 };
     double alpha[2] = { 0.0, 0.0 }, r[2 * 5];
@@ -549,13 +530,7 @@ static const char *const across_scene =
 
 static void refused(const char *const *ov, size_t n, const char *path)
 {
-    char err[600];
-    cJSON *t = scene_parse("z.json", across_scene, ov, n, err, sizeof err);
-    int ok = t == NULL && strstr(err, path) != NULL;
-    if (!ok)
-        fprintf(stderr, "expected a refusal naming %s, got: %s\n", path, t ? "(accepted)" : err);
-    CHECK(ok);
-    cJSON_Delete(t);
+    ht_refused("z.json", across_scene, ov, n, path);
 }
 
 static void test_scene(void)

@@ -6,6 +6,7 @@
  * locking hinges as events); self-convergence of the tip path and the pin force with the cells'
  * quadrature (second order); a filament swung into the wall stops with a message naming the link
  * and the time, with finite state; far walls change nothing. */
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
@@ -13,19 +14,11 @@
 #include <stdio.h>
 #include <string.h>
 
-static void set_stokes(sim_model *m, double a, double mu)
-{
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
-}
-
 static void test_spd(void)
 {
     sim_model m;
     simtest_model(&m, 6, 1.0);
-    set_stokes(&m, 0.01, 1.0);
+    ht_stokes(&m, 0.01, 1.0);
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     unsigned seed = 3;
     double worst_sym = 0.0, min_ev = 1e300;
@@ -78,7 +71,7 @@ static void test_fine_cells(void)
 {
     sim_model m;
     simtest_rig(&m, FIL_LIMITS_NONE, 0.0);
-    set_stokes(&m, 0.002, 1.4);
+    ht_stokes(&m, 0.002, 1.4);
     m.hydro.resolution = 64;
     double R[2][16], alpha[3] = { -0.5, -0.8, -0.3 }, ev[4];
     for (int u = 0; u < 2; u++) {
@@ -118,7 +111,7 @@ static void test_single_link(void)
         double ar = pow(10.0, 0.5 * e), a = 1.0 / ar;
         sim_model m;
         simtest_model(&m, 1, 1.0);
-        set_stokes(&m, a, 1.0);
+        ht_stokes(&m, a, 1.0);
         double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double)), R[1];
         hydro_fil_info hi;
         CHECK(hydro_fil_resistance(&m.fil, &m.hydro, 0.3, NULL, work, R, &hi) == HYDRO_OK);
@@ -189,7 +182,7 @@ static void test_power_balance(void)
     m.drive.centre = SIMTEST_PI / 2;
     m.periods = 1;
     m.samples_per_period = 64;
-    set_stokes(&m, 0.03, 1.0);
+    ht_stokes(&m, 0.03, 1.0);
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
     obs_ctx o;
@@ -205,7 +198,7 @@ static void test_power_balance(void)
     simtest_rig(&m, FIL_LIMITS_EVENTS, 0.0);
     m.periods = 1;
     m.samples_per_period = 64;
-    set_stokes(&m, 0.002, 1.4);
+    ht_stokes(&m, 0.002, 1.4);
     CHECK(run_one(&m, &o) == SIM_OK);
     printf("rig with events: %d samples, max |balance| %.2g, min D %.3g\n", o.samples, o.worst_bal,
            o.min_D);
@@ -226,7 +219,7 @@ static void conv_run(int q, double *tx, double *ty, double *fp)
     m.samples_per_period = 32;
     m.rtol = 1e-10;
     m.atol = 1e-12;
-    set_stokes(&m, 0.05, 1.0);
+    ht_stokes(&m, 0.05, 1.0);
     m.hydro.quadrature = q;
     obs_ctx o;
     CHECK(run_one(&m, &o) == SIM_OK);
@@ -268,7 +261,7 @@ static void test_contact_and_far_wall(void)
     m.drive.phase = SIMTEST_PI;
     m.periods = 1;
     m.samples_per_period = 16;
-    set_stokes(&m, 0.03, 1.0);
+    ht_stokes(&m, 0.03, 1.0);
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
     sim_data *d = sim_data_new(&m);
@@ -320,7 +313,7 @@ static void test_smooth_in_shape(void)
 {
     sim_model m;
     simtest_rig(&m, FIL_LIMITS_NONE, 0.0);
-    set_stokes(&m, 0.002, 1.4);
+    ht_stokes(&m, 0.002, 1.4);
     double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double));
     double da0[3], worst = 0.0, scale = 0.0;
     for (int k = -1; k < 10; k++) {

@@ -7,6 +7,7 @@
  * filament beside a wall; the rig with its locking hinges as events); the pin force against the
  * cells'. */
 #include "hydro_segment.h"
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
@@ -14,12 +15,10 @@
 #include <stdio.h>
 #include <string.h>
 
+/* Stokeslets (ht_stokes) with the discretisation disc */
 static void set_stokes(sim_model *m, double a, double mu, int disc)
 {
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
+    ht_stokes(m, a, mu);
     m->hydro.discretisation = disc;
 }
 

@@ -15,6 +15,7 @@
  *   cilia by a wall (each filament's own block), and no difference-quotient evaluations are
  *   made. */
 #include "hydro_cilia.h"
+#include "hydrotest.h"
 #include "links/simtest.h"
 #include "test.h"
 
@@ -30,14 +31,6 @@
 #else
 #define SANITIZED 0
 #endif
-
-static void set_stokes(sim_model *m, double a, double mu)
-{
-    m->hydro.on = 1;
-    m->hydro.eps = a;
-    m->hydro.mu = mu;
-    m->hydro.contact = a;
-}
 
 /* Central difference quotients of hydro_fil_solve's rates in every joint angle (columns of
  * locked joints left 0): jac [nj x nj]. */
@@ -93,7 +86,7 @@ static void test_exact_at_rest(void)
                 m.fil.alpha_min = -1.0;
                 m.fil.alpha_max = 1.0;
                 fil_model_prepare(&m.fil);
-                set_stokes(&m, 0.01, 1.0);
+                ht_stokes(&m, 0.01, 1.0);
                 if (wall) {
                     const double p[3] = { -0.05, 0.0, 0.0 }, nrm[3] = { 1.0, 0.0, 0.0 };
                     hydro_wall_plane(&m.hydro.wall, p, nrm);
@@ -159,7 +152,7 @@ static void test_moving(void)
     simtest_model(&m, 10, 1.0);
     m.fil.law.E = 1e-4; /* the paper's stiff-in-short-waves filament (Sp = 10 for N = 40) */
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.01, 1.0);
+    ht_stokes(&m, 0.01, 1.0);
     m.hydro.quadrature = 4; /* every pair by the same rule: no switch inside a difference */
     double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double));
     double e[3], rate[2] = { 0, 0 };
@@ -199,7 +192,7 @@ static void test_penalty(void)
     m.fil.alpha_max = 0.2;
     m.fil.k_pen = 0.5;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.hydro.quadrature = 4;
     double *work = malloc(hydro_fil_work_size(&m.fil, &m.hydro) * sizeof(double));
     /* beyond the max stop (joint 2), the rest straight, the base at rest */
@@ -290,7 +283,7 @@ static void test_runs(void)
     simtest_model(&m, SANITIZED ? 6 : 12, SIMTEST_PI / 2);
     m.fil.law.E = 1e-3;
     fil_model_prepare(&m.fil);
-    set_stokes(&m, 0.02, 1.0);
+    ht_stokes(&m, 0.02, 1.0);
     m.rtol = 1e-7;
     m.atol = 1e-9;
     m.max_steps = 1000000;
@@ -311,7 +304,7 @@ static void test_runs(void)
     m.fil.alpha_max = 0.5;
     fil_model_prepare(&m.fil);
     m.drive.centre = SIMTEST_PI / 2;
-    set_stokes(&m, 0.03, 1.0);
+    ht_stokes(&m, 0.03, 1.0);
     const double p[3] = { 0.0, -0.05, 0.0 }, nrm[3] = { 0.0, 1.0, 0.0 };
     hydro_wall_plane(&m.hydro.wall, p, nrm);
     m.rtol = 1e-7;
